@@ -1,0 +1,1 @@
+//! Ray queries over a scene: a BVH and visibility tests.

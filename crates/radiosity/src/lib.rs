@@ -1,0 +1,13 @@
+//! # radiosity
+//!
+//! Diffuse global illumination by the radiosity method:
+//! `b_i = e_i + ρ_i Σ_j F_ij b_j` over flat elements.
+#![deny(missing_docs)]
+
+pub mod accel;
+pub mod error;
+pub mod math;
+pub mod scene;
+
+pub use error::{Error, ErrorKind, Result, SourceLoc};
+pub use math::{Rgb, Vec3};

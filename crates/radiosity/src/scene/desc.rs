@@ -1,0 +1,96 @@
+//! The format-neutral scene description: what every loader produces.
+//!
+//! A [`SceneDesc`] is plain data, in the loader's own length unit (see
+//! [`SceneDesc::metres_per_unit`]); it is checked and turned into an immutable
+//! [`Scene`](super::Scene) by [`Scene::build`](super::Scene::build), the one validator.
+//! Loaders fill in [`SourceLoc`]s so that errors can name the file and line.
+
+use crate::error::SourceLoc;
+use crate::math::{Rgb, Vec3};
+use serde::{Deserialize, Serialize};
+
+/// A whole scene as loaded, before validation.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct SceneDesc {
+    /// Length of one scene unit in metres (1 for metres, 0.001 for millimetres).
+    pub metres_per_unit: f64,
+    /// Vertex positions, in scene units.
+    pub positions: Vec<Vec3>,
+    /// Named groups of faces (OBJ `o`/`g`, glTF nodes...).
+    pub objects: Vec<ObjectDesc>,
+    /// Materials referenced by faces.
+    pub materials: Vec<MaterialDesc>,
+    /// Named views; the first is the default.
+    pub cameras: Vec<CameraDesc>,
+    /// Warnings the loader found (ignored keywords, substitutions...).
+    pub warnings: Vec<Warning>,
+}
+
+/// A named group of faces.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ObjectDesc {
+    /// The object's name as given in the file (may be empty).
+    pub name: String,
+    /// Its faces.
+    pub faces: Vec<FaceDesc>,
+}
+
+/// One input polygon: any number (≥ 3) of vertices, counter-clockwise seen from its front.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct FaceDesc {
+    /// Indices into [`SceneDesc::positions`].
+    pub vertices: Vec<u32>,
+    /// Index into [`SceneDesc::materials`].
+    pub material: u32,
+    /// Where the face was defined.
+    pub source: SourceLoc,
+}
+
+/// A Lambertian material.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct MaterialDesc {
+    /// Name as given in the file.
+    pub name: String,
+    /// Diffuse reflectance ρ per channel, linear RGB, each in [0, 1).
+    pub reflectance: Rgb,
+    /// Emitted radiance L_e per channel, W/(m² sr); the emitted exitance is π·L_e in W/m².
+    pub emission: Rgb,
+    /// Both sides reflect and emit (each side is its own surface); otherwise only the front
+    /// (counter-clockwise) side does, and the back side absorbs everything.
+    pub two_sided: bool,
+    /// Where the material was defined.
+    pub source: SourceLoc,
+}
+
+/// A pinhole camera, in scene units.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CameraDesc {
+    /// Name of the view.
+    pub name: String,
+    /// Eye position.
+    pub eye: Vec3,
+    /// A point the camera looks at.
+    pub target: Vec3,
+    /// Up direction (need not be orthogonal to the view direction, must not be parallel).
+    pub up: Vec3,
+    /// Horizontal field of view, degrees (0 < fov < 180).
+    pub fov_degrees: f64,
+}
+
+/// A non-fatal problem found while loading or building a scene.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Warning {
+    /// What was found and what was done about it.
+    pub message: String,
+    /// Where, when known.
+    pub location: Option<SourceLoc>,
+}
+
+impl std::fmt::Display for Warning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match &self.location {
+            Some(l) => write!(f, "{l}: {}", self.message),
+            None => write!(f, "{}", self.message),
+        }
+    }
+}
