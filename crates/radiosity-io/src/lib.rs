@@ -1,1 +1,5 @@
-//! stub
+//! File formats for the radiosity engine: Wavefront OBJ + MTL scene input, with errors and
+//! warnings that name the file and line they come from.
+#![deny(missing_docs)]
+
+pub mod obj;

@@ -5,7 +5,9 @@
 #![deny(missing_docs)]
 
 pub mod accel;
+pub mod geometry;
 pub mod error;
+pub mod formfactor;
 pub mod math;
 pub mod scene;
 

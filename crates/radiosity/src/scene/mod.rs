@@ -1,5 +1,146 @@
 //! Scenes: the format-neutral description ([`desc`]), validation into an immutable
-//! [`Scene`], and presets such as [`presets::cornell_box`].
+//! [`Scene`] ([`Scene::build`]), and presets ([`presets::cornell_box`]).
 
+mod build;
 pub mod desc;
+pub mod presets;
+
 pub use desc::*;
+pub use presets::cornell_box;
+
+use crate::error::{Result, SourceLoc};
+use crate::geometry::{FaceId, Geometry};
+use crate::math::{Aabb, Rgb, Vec3};
+
+/// Index of a [`Material`] in [`Scene::materials`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct MaterialId(pub u32);
+impl MaterialId {
+    /// The id as an array index.
+    pub fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
+/// A validated Lambertian material.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Material {
+    /// Name from the input.
+    pub name: String,
+    /// Diffuse reflectance ρ, 0..1 per channel (strictly below 1).
+    pub reflectance: Rgb,
+    /// Emitted radiance L_e, W/(m² sr) per channel; exitance is π L_e in W/m².
+    pub emission: Rgb,
+    /// Both sides are surfaces (each face then has a back twin with reversed winding).
+    pub two_sided: bool,
+}
+
+/// A validated pinhole camera, in metres, with an orthonormal right-handed frame
+/// (`right = forward × up`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Camera {
+    /// Name of the view.
+    pub name: String,
+    /// Eye position, m.
+    pub eye: Vec3,
+    /// Unit view direction.
+    pub forward: Vec3,
+    /// Unit vector to the image's right.
+    pub right: Vec3,
+    /// Unit vector to the image's top.
+    pub up: Vec3,
+    /// Horizontal field of view, degrees.
+    pub fov_degrees: f64,
+}
+
+impl Camera {
+    /// A camera from eye, target, up (m) and horizontal field of view (degrees), checked.
+    pub fn look_at(eye: Vec3, target: Vec3, up: Vec3, fov_degrees: f64) -> Result<Camera> {
+        build::camera(
+            &CameraDesc {
+                name: "camera".into(),
+                eye,
+                target,
+                up,
+                fov_degrees,
+            },
+            1.0,
+        )
+    }
+}
+
+/// A validated, immutable scene in metres: geometry plus what each face is made of.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    pub(crate) geometry: Geometry,
+    pub(crate) materials: Vec<Material>,
+    pub(crate) objects: Vec<String>,
+    pub(crate) face_material: Vec<MaterialId>,
+    pub(crate) face_object: Vec<u32>,
+    pub(crate) face_input: Vec<u32>,
+    pub(crate) face_back: Vec<bool>,
+    pub(crate) input_sources: Vec<SourceLoc>,
+    pub(crate) cameras: Vec<Camera>,
+    pub(crate) warnings: Vec<Warning>,
+    pub(crate) bounds: Aabb,
+}
+
+impl Scene {
+    /// Validate a description and build the scene. This is the only validator: it checks
+    /// coordinates (finite), faces (at least 3 vertices, non-zero area), materials
+    /// (reflectance in [0, 1), emission finite and ≥ 0), that something emits, that no
+    /// two faces overlap in one plane facing the same way, and the cameras. Non-planar
+    /// polygons are split into triangles (with a warning); other polygons of more than 4
+    /// vertices, or non-convex quads, are triangulated.
+    pub fn build(desc: &SceneDesc) -> Result<Scene> {
+        build::build(desc)
+    }
+    /// Positions, faces and surfaces, in metres.
+    pub fn geometry(&self) -> &Geometry {
+        &self.geometry
+    }
+    /// All materials of the description (by [`MaterialId`]).
+    pub fn materials(&self) -> &[Material] {
+        &self.materials
+    }
+    /// The material of a face.
+    pub fn face_material(&self, f: FaceId) -> MaterialId {
+        self.face_material[f.index()]
+    }
+    /// Name of the object a face came from.
+    pub fn face_object_name(&self, f: FaceId) -> &str {
+        &self.objects[self.face_object[f.index()] as usize]
+    }
+    /// Index of the input polygon (counting over all objects, from 0) a face came from.
+    pub fn face_input_index(&self, f: FaceId) -> u32 {
+        self.face_input[f.index()]
+    }
+    /// Where the input polygon of a face was defined.
+    pub fn face_source(&self, f: FaceId) -> &SourceLoc {
+        &self.input_sources[self.face_input[f.index()] as usize]
+    }
+    /// True for the generated back side of a two-sided face.
+    pub fn face_is_back_side(&self, f: FaceId) -> bool {
+        self.face_back[f.index()]
+    }
+    /// Cameras, the default first.
+    pub fn cameras(&self) -> &[Camera] {
+        &self.cameras
+    }
+    /// Warnings from loading and building.
+    pub fn warnings(&self) -> &[Warning] {
+        &self.warnings
+    }
+    /// Bounding box, m.
+    pub fn bounds(&self) -> Aabb {
+        self.bounds
+    }
+    /// Emitted power of the scene, W per channel: Σ over faces of π L_e × area.
+    pub fn emitted_power(&self) -> Rgb {
+        let mut p = Rgb::ZERO;
+        for (i, f) in self.geometry.faces.iter().enumerate() {
+            p += self.face_emission(FaceId(i as u32)) * f.area;
+        }
+        p
+    }
+}

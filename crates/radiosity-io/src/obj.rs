@@ -1,0 +1,1584 @@
+//! Wavefront OBJ + MTL reader, producing a [`SceneDesc`].
+//!
+//! Only what radiosity needs is read: vertex positions (`v`), polygons (`f`, kept with all
+//! their vertices, not triangulated), objects (`o`/`g`), and diffuse materials from MTL
+//! files (`Kd` reflectance, `Ke` emitted radiance in W/(m² sr), and the non-standard
+//! `two_sided 1|0`). Everything else is ignored, with a [`Warning`] wherever ignoring it
+//! could change the picture (unknown keywords, lines and points, ambient `Ka`, specular `Ks`).
+//!
+//! Syntax:
+//!
+//! * `#` starts a comment that runs to the end of the physical line, anywhere on the line.
+//! * A line whose last non-blank character (before any comment) is `\` continues on the
+//!   next line; the joined line is reported at the line where it starts.
+//! * Lines may end in LF or CRLF; a UTF-8 byte-order mark at the start is skipped; any
+//!   other byte sequence that is not UTF-8 is a parse error at its line.
+//! * OBJ keywords are case-sensitive (as written by every exporter); MTL keys are not.
+//!
+//! Every [`Error`] has `location: Some(SourceLoc { file, line })` with `line ≥ 1`, and
+//! every warning has a location too. Nothing here panics on any input.
+
+use radiosity::scene::{FaceDesc, MaterialDesc, ObjectDesc, SceneDesc, Warning};
+use radiosity::{Error, ErrorKind, Result, Rgb, SourceLoc, Vec3};
+use std::collections::{HashMap, HashSet};
+use std::path::Path;
+use std::str::SplitWhitespace;
+
+/// Name of the material given to faces with no (or an unknown) `usemtl`.
+pub const DEFAULT_MATERIAL_NAME: &str = "default";
+
+/// Reflectance (grey) of the default material, and of MTL materials without `Kd`.
+pub const DEFAULT_REFLECTANCE: f64 = 0.5;
+
+/// Parse an OBJ file.
+///
+/// `file` is the name used in messages; `metres_per_unit` is stored in the [`SceneDesc`]
+/// (the caller picks it from `--units mm|cm|m`).
+///
+/// `read_mtl(name)` is called once for each distinct `mtllib` name, exactly as written in
+/// the OBJ file, and returns the MTL file's bytes, or `Err(message)` if it cannot be read.
+/// A library that cannot be read gives a [`Warning`] at the `mtllib` line with the reason,
+/// and faces that then name unknown materials fall back to the default material. Messages
+/// about the MTL file name it as `name` joined to the directory of `file`.
+///
+/// Faces before any `usemtl`, or after a `usemtl` naming a material no loaded library
+/// defines, use a material named `"default"` with reflectance 0.5 grey and no emission; it
+/// is appended to the materials only if some face uses it.
+///
+/// All materials of the loaded libraries are kept (in file order), used or not; objects
+/// without faces are dropped. Values are not range-checked here: that is done by
+/// `Scene::build`, which reports the [`SourceLoc`]s stored in the description.
+///
+/// # Errors
+///
+/// [`ErrorKind::Parse`] at the offending `file:line` (or MTL `file:line`) for malformed
+/// input: bad or non-finite numbers, fewer than 3 coordinates, vertex index 0 or out of
+/// range, faces with fewer than 3 vertices, bytes that are not UTF-8, MTL keys before
+/// `newmtl`.
+pub fn parse_obj(
+    bytes: &[u8],
+    file: &str,
+    metres_per_unit: f64,
+    read_mtl: &mut dyn FnMut(&str) -> Result<Vec<u8>, String>,
+) -> Result<SceneDesc> {
+    let first_object = Path::new(file)
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .filter(|s| !s.is_empty())
+        .unwrap_or_else(|| DEFAULT_MATERIAL_NAME.to_owned());
+    let mut parser = ObjParser {
+        file,
+        desc: SceneDesc {
+            metres_per_unit,
+            ..SceneDesc::default()
+        },
+        current: ObjectDesc {
+            name: first_object,
+            faces: Vec::new(),
+        },
+        material: MaterialState::Unset,
+        default_material: None,
+        no_material_warned: false,
+        extra_coordinates_warned: false,
+        names: HashMap::new(),
+        libraries: HashSet::new(),
+    };
+    let mut reader = LineReader::new(bytes, file);
+    let mut text = String::new();
+    while let Some(line) = reader.next_line(&mut text)? {
+        parser.line(&text, line, read_mtl)?;
+    }
+    Ok(parser.finish())
+}
+
+/// Parse an MTL file, appending its materials to `materials` and its warnings to `warnings`.
+///
+/// `file` is the name used in messages and stored in each material's `source`. A material
+/// name already present in `materials` gives a warning; both are kept, and a caller that
+/// maps names to materials should let the later one win. Materials without `Kd` get
+/// reflectance 0.5 grey, with a warning.
+///
+/// # Errors
+///
+/// [`ErrorKind::Parse`] at `file:line` for a key before any `newmtl`, a `newmtl` without a
+/// name, values that are not finite numbers, wrong value counts, or bytes that are not UTF-8.
+/// On error, `materials` and `warnings` may already hold what was read before the bad line.
+pub fn parse_mtl(
+    bytes: &[u8],
+    file: &str,
+    materials: &mut Vec<MaterialDesc>,
+    warnings: &mut Vec<Warning>,
+) -> Result<()> {
+    let mut reader = LineReader::new(bytes, file);
+    let mut text = String::new();
+    let mut current: Option<MtlMaterial> = None;
+    while let Some(line) = reader.next_line(&mut text)? {
+        let mut tokens = text.split_whitespace();
+        let Some(key) = tokens.next() else {
+            continue;
+        };
+        let at = || loc(file, line);
+        let lower = key.to_ascii_lowercase();
+        if lower == "newmtl" {
+            if let Some(done) = current.take() {
+                done.finish(materials, warnings);
+            }
+            let name = rest_of_line(&text, key);
+            if name.is_empty() {
+                return Err(parse_error(at(), "expected a material name after 'newmtl'"));
+            }
+            if let Some(earlier) = materials.iter().rev().find(|m| m.name == name) {
+                warnings.push(warning(
+                    at(),
+                    format!(
+                        "material {} is defined again (first at {}); the later definition is \
+                         used by 'usemtl' lines that follow it",
+                        show(name),
+                        earlier.source
+                    ),
+                ));
+            }
+            current = Some(MtlMaterial {
+                desc: MaterialDesc {
+                    name: name.to_owned(),
+                    reflectance: Rgb::splat(DEFAULT_REFLECTANCE),
+                    emission: Rgb::ZERO,
+                    two_sided: false,
+                    source: at(),
+                },
+                has_kd: false,
+                ks_warned: false,
+            });
+            continue;
+        }
+        let Some(m) = current.as_mut() else {
+            return Err(parse_error(
+                at(),
+                format!(
+                    "{} before any 'newmtl': expected 'newmtl name' first",
+                    show(key)
+                ),
+            ));
+        };
+        match lower.as_str() {
+            "kd" => {
+                m.desc.reflectance = colour(tokens, key, at)?;
+                m.has_kd = true;
+            }
+            "ke" => m.desc.emission = colour(tokens, key, at)?,
+            "ka" => {
+                if !colour(tokens, key, at)?.is_zero() {
+                    warnings.push(warning(
+                        at(),
+                        format!(
+                            "material {}: Ka (ambient colour) is not emission and is ignored; \
+                             give emitted radiance in W/(m² sr) with 'Ke r g b'",
+                            show(&m.desc.name)
+                        ),
+                    ));
+                }
+            }
+            "ks" => {
+                if !colour(tokens, key, at)?.is_zero() && !m.ks_warned {
+                    m.ks_warned = true;
+                    warnings.push(warning(
+                        at(),
+                        format!(
+                            "material {}: specular reflection (Ks) is ignored; the material \
+                             is treated as diffuse",
+                            show(&m.desc.name)
+                        ),
+                    ));
+                }
+            }
+            "two_sided" | "twosided" => m.desc.two_sided = flag(rest_of_line(&text, key), key, at)?,
+            "ns" | "ni" | "d" | "tr" | "tf" | "illum" | "sharpness" | "bump" | "disp" | "decal"
+            | "refl" => {}
+            k if k.starts_with("map_") => {}
+            _ => warnings.push(warning(
+                at(),
+                format!("unknown material key {} ignored", show(key)),
+            )),
+        }
+    }
+    if let Some(done) = current.take() {
+        done.finish(materials, warnings);
+    }
+    Ok(())
+}
+
+/// A material being read from an MTL file.
+struct MtlMaterial {
+    desc: MaterialDesc,
+    has_kd: bool,
+    ks_warned: bool,
+}
+
+impl MtlMaterial {
+    fn finish(self, materials: &mut Vec<MaterialDesc>, warnings: &mut Vec<Warning>) {
+        if !self.has_kd {
+            warnings.push(warning(
+                self.desc.source.clone(),
+                format!(
+                    "material {} has no Kd; using reflectance {DEFAULT_REFLECTANCE} grey",
+                    show(&self.desc.name)
+                ),
+            ));
+        }
+        materials.push(self.desc);
+    }
+}
+
+/// Which material the next face gets.
+#[derive(Clone, Copy)]
+enum MaterialState {
+    /// No `usemtl` yet: the default material, with a one-time warning.
+    Unset,
+    /// The last `usemtl` named an unknown material: the default material.
+    Fallback,
+    /// A material index.
+    Known(u32),
+}
+
+struct ObjParser<'a> {
+    file: &'a str,
+    desc: SceneDesc,
+    /// The object faces are added to; pushed to `desc.objects` when the next starts.
+    current: ObjectDesc,
+    material: MaterialState,
+    default_material: Option<u32>,
+    no_material_warned: bool,
+    extra_coordinates_warned: bool,
+    /// Material name → index, the later definition winning.
+    names: HashMap<String, u32>,
+    /// `mtllib` names already loaded (each is read once).
+    libraries: HashSet<String>,
+}
+
+impl ObjParser<'_> {
+    fn at(&self, line: u32) -> SourceLoc {
+        loc(self.file, line)
+    }
+
+    fn warn(&mut self, line: u32, message: impl Into<String>) {
+        let w = warning(self.at(line), message);
+        self.desc.warnings.push(w);
+    }
+
+    fn line(
+        &mut self,
+        text: &str,
+        line: u32,
+        read_mtl: &mut dyn FnMut(&str) -> Result<Vec<u8>, String>,
+    ) -> Result<()> {
+        let mut tokens = text.split_whitespace();
+        let Some(keyword) = tokens.next() else {
+            return Ok(());
+        };
+        match keyword {
+            "v" => self.vertex(tokens, line),
+            "f" => self.face(tokens, line),
+            "vt" | "vn" | "s" => Ok(()),
+            "o" | "g" => {
+                let name = rest_of_line(text, keyword).to_owned();
+                let done = std::mem::replace(
+                    &mut self.current,
+                    ObjectDesc {
+                        name,
+                        faces: Vec::new(),
+                    },
+                );
+                if !done.faces.is_empty() {
+                    self.desc.objects.push(done);
+                }
+                Ok(())
+            }
+            "usemtl" => {
+                let name = rest_of_line(text, keyword);
+                if name.is_empty() {
+                    return Err(parse_error(
+                        self.at(line),
+                        "expected a material name after 'usemtl'",
+                    ));
+                }
+                self.material = match self.names.get(name) {
+                    Some(&index) => MaterialState::Known(index),
+                    None => {
+                        self.warn(
+                            line,
+                            format!(
+                                "unknown material {} (not defined in any loaded material \
+                                 library); using the default material",
+                                show(name)
+                            ),
+                        );
+                        MaterialState::Fallback
+                    }
+                };
+                Ok(())
+            }
+            "mtllib" => self.mtllib(tokens, line, read_mtl),
+            "l" => {
+                self.warn(line, "line element ('l') ignored: only faces are used");
+                Ok(())
+            }
+            "p" => {
+                self.warn(line, "point element ('p') ignored: only faces are used");
+                Ok(())
+            }
+            other => {
+                self.warn(line, format!("unknown keyword {} ignored", show(other)));
+                Ok(())
+            }
+        }
+    }
+
+    fn vertex(&mut self, tokens: SplitWhitespace<'_>, line: u32) -> Result<()> {
+        let mut xyz = [0.0; 3];
+        let mut count = 0usize;
+        for token in tokens {
+            let Ok(value) = token.parse::<f64>() else {
+                let expected = if count < 3 {
+                    "expected 3 numbers after 'v'"
+                } else {
+                    "expected only numbers after 'v'"
+                };
+                return Err(parse_error(
+                    self.at(line),
+                    format!("{expected}, found {}", show(token)),
+                ));
+            };
+            if let Some(slot) = xyz.get_mut(count) {
+                if !value.is_finite() {
+                    return Err(parse_error(
+                        self.at(line),
+                        format!("vertex coordinate {} is not a finite number", show(token)),
+                    ));
+                }
+                *slot = value;
+            }
+            count += 1;
+        }
+        if count < 3 {
+            return Err(parse_error(
+                self.at(line),
+                format!("expected 3 numbers after 'v', found only {count}"),
+            ));
+        }
+        if count > 4 && !self.extra_coordinates_warned {
+            self.extra_coordinates_warned = true;
+            self.warn(
+                line,
+                format!(
+                    "'v' with {count} numbers: only x y z are used (w and vertex colours are \
+                     ignored; further such lines are not reported)"
+                ),
+            );
+        }
+        if u32::try_from(self.desc.positions.len()).is_err() {
+            return Err(parse_error(
+                self.at(line),
+                "too many vertices: at most 4294967296 are supported",
+            ));
+        }
+        self.desc.positions.push(Vec3::new(xyz[0], xyz[1], xyz[2]));
+        Ok(())
+    }
+
+    fn face(&mut self, tokens: SplitWhitespace<'_>, line: u32) -> Result<()> {
+        let count = self.desc.positions.len();
+        let mut vertices = Vec::new();
+        for token in tokens {
+            vertices.push(self.face_vertex(token, count, line)?);
+        }
+        if vertices.len() < 3 {
+            return Err(parse_error(
+                self.at(line),
+                format!("a face needs at least 3 vertices, found {}", vertices.len()),
+            ));
+        }
+        let material = self.face_material(line)?;
+        let source = self.at(line);
+        self.current.faces.push(FaceDesc {
+            vertices,
+            material,
+            source,
+        });
+        Ok(())
+    }
+
+    /// One `i`, `i/t`, `i//n` or `i/t/n` of a face, resolved to a position index. Texture
+    /// and normal indices must be integers but are otherwise ignored.
+    fn face_vertex(&self, token: &str, count: usize, line: u32) -> Result<u32> {
+        let bad_form = || {
+            parse_error(
+                self.at(line),
+                format!(
+                    "expected a face vertex 'i', 'i/t', 'i//n' or 'i/t/n' (integers), found {}",
+                    show(token)
+                ),
+            )
+        };
+        let mut parts = token.split('/');
+        let position = parts.next().unwrap_or("");
+        let texture = parts.next();
+        let normal = parts.next();
+        if parts.next().is_some() {
+            return Err(bad_form());
+        }
+        let form_ok = match (texture, normal) {
+            (None, _) => true,
+            (Some(t), None) => !t.is_empty(),
+            (Some(_), Some(n)) => !n.is_empty(),
+        };
+        let is_int = |s: &str| s.parse::<i64>().is_ok();
+        if !form_ok
+            || !texture.is_none_or(|t| t.is_empty() || is_int(t))
+            || !normal.is_none_or(is_int)
+        {
+            return Err(bad_form());
+        }
+        let Ok(index) = position.parse::<i64>() else {
+            return Err(bad_form());
+        };
+        let resolved = if index > 0 {
+            let i = index.unsigned_abs() - 1;
+            (i < count as u64).then_some(i)
+        } else if index < 0 {
+            let back = index.unsigned_abs();
+            (back <= count as u64).then(|| count as u64 - back)
+        } else {
+            return Err(parse_error(
+                self.at(line),
+                "vertex index 0 in face is invalid: indices start at 1 (negative ones count \
+                 back from the last vertex)",
+            ));
+        };
+        match resolved.and_then(|i| u32::try_from(i).ok()) {
+            Some(i) => Ok(i),
+            None => Err(parse_error(
+                self.at(line),
+                format!(
+                    "vertex index {index} in face is out of range: {count} vertices are \
+                     defined before this line"
+                ),
+            )),
+        }
+    }
+
+    fn face_material(&mut self, line: u32) -> Result<u32> {
+        match self.material {
+            MaterialState::Known(index) => Ok(index),
+            MaterialState::Unset => {
+                if !self.no_material_warned {
+                    self.no_material_warned = true;
+                    self.warn(
+                        line,
+                        format!(
+                            "faces before any 'usemtl' have no material; they use the \
+                             default material ({DEFAULT_REFLECTANCE} grey)"
+                        ),
+                    );
+                }
+                self.default_material(line)
+            }
+            MaterialState::Fallback => self.default_material(line),
+        }
+    }
+
+    /// The default material's index, created at its first use.
+    fn default_material(&mut self, line: u32) -> Result<u32> {
+        if let Some(index) = self.default_material {
+            return Ok(index);
+        }
+        let index = self.material_index(self.desc.materials.len(), line)?;
+        let source = self.at(line);
+        self.desc.materials.push(MaterialDesc {
+            name: DEFAULT_MATERIAL_NAME.to_owned(),
+            reflectance: Rgb::splat(DEFAULT_REFLECTANCE),
+            emission: Rgb::ZERO,
+            two_sided: false,
+            source,
+        });
+        self.default_material = Some(index);
+        Ok(index)
+    }
+
+    fn material_index(&self, index: usize, line: u32) -> Result<u32> {
+        u32::try_from(index).map_err(|_| {
+            parse_error(
+                self.at(line),
+                "too many materials: at most 4294967296 are supported",
+            )
+        })
+    }
+
+    fn mtllib(
+        &mut self,
+        tokens: SplitWhitespace<'_>,
+        line: u32,
+        read_mtl: &mut dyn FnMut(&str) -> Result<Vec<u8>, String>,
+    ) -> Result<()> {
+        let mut any = false;
+        for name in tokens {
+            any = true;
+            if !self.libraries.insert(name.to_owned()) {
+                continue;
+            }
+            match read_mtl(name) {
+                Ok(bytes) => {
+                    let shown = mtl_display_name(self.file, name);
+                    let start = self.desc.materials.len();
+                    parse_mtl(
+                        &bytes,
+                        &shown,
+                        &mut self.desc.materials,
+                        &mut self.desc.warnings,
+                    )?;
+                    for index in start..self.desc.materials.len() {
+                        let i = self.material_index(index, line)?;
+                        if let Some(m) = self.desc.materials.get(index) {
+                            self.names.insert(m.name.clone(), i);
+                        }
+                    }
+                }
+                Err(reason) => self.warn(
+                    line,
+                    format!(
+                        "cannot read material library {}: {reason}; faces using its \
+                         materials get the default material",
+                        show(name)
+                    ),
+                ),
+            }
+        }
+        if !any {
+            return Err(parse_error(
+                self.at(line),
+                "expected a file name after 'mtllib'",
+            ));
+        }
+        Ok(())
+    }
+
+    fn finish(mut self) -> SceneDesc {
+        if !self.current.faces.is_empty() {
+            self.desc.objects.push(self.current);
+        }
+        self.desc
+    }
+}
+
+/// How an MTL file is named in messages: `name` in the OBJ file's directory.
+fn mtl_display_name(obj_file: &str, name: &str) -> String {
+    match Path::new(obj_file).parent() {
+        Some(dir) if !dir.as_os_str().is_empty() => dir.join(name).to_string_lossy().into_owned(),
+        _ => name.to_owned(),
+    }
+}
+
+/// `Kd`-style colour: one number (grey) or three, all finite.
+fn colour(tokens: SplitWhitespace<'_>, key: &str, at: impl Fn() -> SourceLoc) -> Result<Rgb> {
+    let mut values = [0.0; 3];
+    let mut count = 0usize;
+    for token in tokens {
+        let Ok(value) = token.parse::<f64>() else {
+            return Err(parse_error(
+                at(),
+                format!(
+                    "expected 1 or 3 numbers after {}, found {}",
+                    show(key),
+                    show(token)
+                ),
+            ));
+        };
+        if !value.is_finite() {
+            return Err(parse_error(
+                at(),
+                format!("{} value {} is not a finite number", show(key), show(token)),
+            ));
+        }
+        if let Some(slot) = values.get_mut(count) {
+            *slot = value;
+        }
+        count += 1;
+    }
+    match count {
+        1 => Ok(Rgb::splat(values[0])),
+        3 => Ok(Rgb::new(values[0], values[1], values[2])),
+        _ => Err(parse_error(
+            at(),
+            format!("expected 1 or 3 numbers after {}, found {count}", show(key)),
+        )),
+    }
+}
+
+/// `two_sided`-style flag: `1`/`0` (also `true`/`false`, `on`/`off`); `rest` is the text
+/// after the key.
+fn flag(rest: &str, key: &str, at: impl Fn() -> SourceLoc) -> Result<bool> {
+    match rest.to_ascii_lowercase().as_str() {
+        "1" | "true" | "on" => Ok(true),
+        "0" | "false" | "off" => Ok(false),
+        _ => Err(parse_error(
+            at(),
+            if rest.is_empty() {
+                format!("expected 1 or 0 after {}, found nothing", show(key))
+            } else {
+                format!("expected 1 or 0 after {}, found {}", show(key), show(rest))
+            },
+        )),
+    }
+}
+
+fn loc(file: &str, line: u32) -> SourceLoc {
+    SourceLoc {
+        file: file.to_owned(),
+        line,
+    }
+}
+
+fn parse_error(location: SourceLoc, message: impl Into<String>) -> Error {
+    Error::at(ErrorKind::Parse, location, message)
+}
+
+fn warning(location: SourceLoc, message: impl Into<String>) -> Warning {
+    Warning {
+        message: message.into(),
+        location: Some(location),
+    }
+}
+
+/// A token or name from the input, quoted for a message: control characters escaped,
+/// long ones shortened.
+fn show(text: &str) -> String {
+    const MAX_CHARS: usize = 40;
+    let mut out = String::from("'");
+    for (i, ch) in text.chars().enumerate() {
+        if i == MAX_CHARS {
+            out.push('…');
+            break;
+        }
+        out.extend(ch.escape_debug());
+    }
+    out.push('\'');
+    out
+}
+
+/// The text after the first token `keyword` of `line`, trimmed (names may hold spaces).
+fn rest_of_line<'t>(line: &'t str, keyword: &str) -> &'t str {
+    line.trim_start().strip_prefix(keyword).unwrap_or("").trim()
+}
+
+/// Splits a file into logical lines: comments removed, `\` continuations joined.
+struct LineReader<'a> {
+    bytes: &'a [u8],
+    pos: usize,
+    /// Physical lines consumed so far.
+    line: u32,
+    file: &'a str,
+}
+
+impl<'a> LineReader<'a> {
+    fn new(bytes: &'a [u8], file: &'a str) -> Self {
+        let pos = if bytes.starts_with(b"\xEF\xBB\xBF") {
+            3
+        } else {
+            0
+        };
+        LineReader {
+            bytes,
+            pos,
+            line: 0,
+            file,
+        }
+    }
+
+    /// Reads the next logical line into `out`; returns the number of its first physical
+    /// line, or `None` at the end of the input.
+    fn next_line(&mut self, out: &mut String) -> Result<Option<u32>> {
+        out.clear();
+        let rest = self.bytes.get(self.pos..).unwrap_or_default();
+        if rest.is_empty() {
+            return Ok(None);
+        }
+        let first = self.line.saturating_add(1);
+        loop {
+            let rest = self.bytes.get(self.pos..).unwrap_or_default();
+            if rest.is_empty() {
+                // A continuation on the last line: the logical line ends with the file.
+                return Ok(Some(first));
+            }
+            let (raw, advance) = match rest.iter().position(|&b| b == b'\n') {
+                Some(i) => (rest.get(..i).unwrap_or_default(), i + 1),
+                None => (rest, rest.len()),
+            };
+            self.pos += advance;
+            self.line = self.line.saturating_add(1);
+            let raw = raw.strip_suffix(b"\r").unwrap_or(raw);
+            let text = std::str::from_utf8(raw).map_err(|e| {
+                let column = e.valid_up_to();
+                let byte = raw.get(column).copied().unwrap_or(0);
+                parse_error(
+                    loc(self.file, self.line),
+                    format!(
+                        "line is not valid UTF-8 (byte 0x{byte:02x} at column {})",
+                        column + 1
+                    ),
+                )
+            })?;
+            let text = match text.find('#') {
+                Some(i) => text.get(..i).unwrap_or_default(),
+                None => text,
+            };
+            match text.trim_end().strip_suffix('\\') {
+                Some(head) => {
+                    out.push_str(head);
+                    out.push(' ');
+                }
+                None => {
+                    out.push_str(text);
+                    return Ok(Some(first));
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MTL: &str = "\
+# test materials
+newmtl grey
+Kd 0.5 0.5 0.5
+newmtl lamp
+Kd 0.2
+Ke 10 9 8
+two_sided 1
+";
+
+    /// A `read_mtl` that serves `files` by name and fails for anything else.
+    fn serve<'f>(
+        files: &'f [(&'f str, &'f str)],
+    ) -> impl FnMut(&str) -> Result<Vec<u8>, String> + 'f {
+        move |name| {
+            files
+                .iter()
+                .find(|(n, _)| *n == name)
+                .map(|(_, text)| text.as_bytes().to_vec())
+                .ok_or_else(|| format!("no such file: {name}"))
+        }
+    }
+
+    fn parse_with(obj: &str, files: &[(&str, &str)]) -> Result<SceneDesc> {
+        parse_obj(obj.as_bytes(), "test.obj", 1.0, &mut serve(files))
+    }
+
+    fn parse(obj: &str) -> Result<SceneDesc> {
+        parse_with(obj, &[("test.mtl", MTL)])
+    }
+
+    fn vertices(desc: &SceneDesc) -> Vec<Vec<u32>> {
+        desc.objects
+            .iter()
+            .flat_map(|o| o.faces.iter().map(|f| f.vertices.clone()))
+            .collect()
+    }
+
+    /// Parses `obj`, expecting a parse error at `file:line` whose message contains `needle`.
+    fn expect_error(obj: &[u8], line: u32, needle: &str) -> Error {
+        let err = parse_obj(obj, "test.obj", 1.0, &mut serve(&[("test.mtl", MTL)]))
+            .expect_err("expected a parse error");
+        assert_eq!(err.kind, ErrorKind::Parse, "{err}");
+        assert_eq!(err.location, Some(loc("test.obj", line)), "{err}");
+        assert!(
+            err.message.contains(needle),
+            "{err:?} should mention {needle:?}"
+        );
+        err
+    }
+
+    fn expect_mtl_error(mtl: &str, line: u32, needle: &str) -> Error {
+        let mut materials = Vec::new();
+        let mut warnings = Vec::new();
+        let err = parse_mtl(mtl.as_bytes(), "m.mtl", &mut materials, &mut warnings)
+            .expect_err("expected a parse error");
+        assert_eq!(err.kind, ErrorKind::Parse, "{err}");
+        assert_eq!(err.location, Some(loc("m.mtl", line)), "{err}");
+        assert!(
+            err.message.contains(needle),
+            "{err:?} should mention {needle:?}"
+        );
+        err
+    }
+
+    fn warning_lines(desc: &SceneDesc, needle: &str) -> Vec<u32> {
+        desc.warnings
+            .iter()
+            .filter(|w| w.message.contains(needle))
+            .map(|w| w.location.as_ref().map_or(0, |l| l.line))
+            .collect()
+    }
+
+    fn mtl(text: &str) -> (Vec<MaterialDesc>, Vec<Warning>) {
+        let mut materials = Vec::new();
+        let mut warnings = Vec::new();
+        parse_mtl(text.as_bytes(), "m.mtl", &mut materials, &mut warnings).expect("valid MTL");
+        (materials, warnings)
+    }
+
+    #[test]
+    fn small_obj_and_mtl() {
+        let obj = "\
+mtllib test.mtl
+o floor
+usemtl grey
+v 0 0 0
+v 1 0 0
+v 1 0 1
+v 0 0 1
+f 1 2 3 4
+o lamp
+usemtl lamp
+v 0 1 0
+v 1 1 0
+v 1 1 1
+f 5 6 7
+";
+        let desc = parse(obj).unwrap();
+        assert_eq!(desc.metres_per_unit, 1.0);
+        assert_eq!(desc.positions.len(), 7);
+        assert_eq!(desc.positions[2], Vec3::new(1.0, 0.0, 1.0));
+        assert_eq!(desc.positions[6], Vec3::new(1.0, 1.0, 1.0));
+        let names: Vec<_> = desc.objects.iter().map(|o| o.name.as_str()).collect();
+        assert_eq!(names, ["floor", "lamp"]);
+        assert_eq!(vertices(&desc), [vec![0, 1, 2, 3], vec![4, 5, 6]]);
+        let floor = &desc.objects[0].faces[0];
+        assert_eq!(floor.material, 0);
+        assert_eq!(floor.source, loc("test.obj", 8));
+        assert_eq!(desc.objects[1].faces[0].material, 1);
+        assert_eq!(desc.materials.len(), 2);
+        let grey = &desc.materials[0];
+        assert_eq!(grey.name, "grey");
+        assert_eq!(grey.reflectance, Rgb::splat(0.5));
+        assert_eq!(grey.emission, Rgb::ZERO);
+        assert!(!grey.two_sided);
+        assert_eq!(grey.source, loc("test.mtl", 2));
+        let lamp = &desc.materials[1];
+        assert_eq!(lamp.reflectance, Rgb::splat(0.2));
+        assert_eq!(lamp.emission, Rgb::new(10.0, 9.0, 8.0));
+        assert!(lamp.two_sided);
+        assert_eq!(lamp.source, loc("test.mtl", 4));
+        assert!(desc.warnings.is_empty(), "{:?}", desc.warnings);
+        assert!(desc.cameras.is_empty());
+    }
+
+    #[test]
+    fn metres_per_unit_is_stored() {
+        let desc = parse_obj(b"v 0 0 0\n", "x.obj", 0.001, &mut serve(&[])).unwrap();
+        assert_eq!(desc.metres_per_unit, 0.001);
+        assert!(desc.objects.is_empty());
+    }
+
+    #[test]
+    fn negative_indices_are_relative() {
+        let obj = "\
+v 0 0 0
+v 1 0 0
+v 1 1 0
+f -3 -2 -1
+v 0 1 0
+f 1 -3 -2 -1
+f -1 -4 2
+";
+        let desc = parse(obj).unwrap();
+        assert_eq!(
+            vertices(&desc),
+            [vec![0, 1, 2], vec![0, 1, 2, 3], vec![3, 0, 1]]
+        );
+    }
+
+    #[test]
+    fn texture_and_normal_forms() {
+        let obj = "\
+v 0 0 0
+v 1 0 0
+v 1 1 0
+v 0 1 0
+vt 0 0
+vt 1 0
+vt 1 1
+vn 0 0 1
+s off
+s 1
+f 1/1 2/2 3/3
+f 1//1 3//1 4//1
+f 1/1/1 2/2/1 3/3/1 4/1/1
+f -4/-3/-1 -3//-1 -2/1
+";
+        let desc = parse(obj).unwrap();
+        assert_eq!(
+            vertices(&desc),
+            [
+                vec![0, 1, 2],
+                vec![0, 2, 3],
+                vec![0, 1, 2, 3],
+                vec![0, 1, 2]
+            ]
+        );
+        // vt, vn and s are ignored silently; only the no-material warning is given.
+        assert_eq!(desc.warnings.len(), 1, "{:?}", desc.warnings);
+    }
+
+    #[test]
+    fn polygons_are_not_triangulated() {
+        let obj = "\
+v 0 0 0
+v 1 0 0
+v 2 1 0
+v 1 2 0
+v 0 1 0
+f 1 2 4 5
+f 1 2 3 4 5
+";
+        let desc = parse(obj).unwrap();
+        let faces = &desc.objects[0].faces;
+        assert_eq!(faces.len(), 2);
+        assert_eq!(faces[0].vertices, [0, 1, 3, 4]);
+        assert_eq!(faces[1].vertices, [0, 1, 2, 3, 4]);
+        assert_eq!(faces[1].source.line, 7);
+    }
+
+    #[test]
+    fn objects_groups_and_dropping_empty_ones() {
+        let obj = "\
+v 0 0 0
+v 1 0 0
+v 0 1 0
+f 1 2 3
+o empty
+g  my group  
+f 1 2 3
+f 3 2 1
+o
+f 1 3 2
+o trailing_empty
+";
+        let desc = parse_obj(obj.as_bytes(), "dir/scene.v2.obj", 1.0, &mut serve(&[])).unwrap();
+        let summary: Vec<_> = desc
+            .objects
+            .iter()
+            .map(|o| (o.name.as_str(), o.faces.len()))
+            .collect();
+        assert_eq!(summary, [("scene.v2", 1), ("my group", 2), ("", 1)]);
+        // Without a usable file stem, the first object is called "default".
+        let desc = parse_obj(
+            b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+            "",
+            1.0,
+            &mut serve(&[]),
+        )
+        .unwrap();
+        assert_eq!(desc.objects[0].name, "default");
+    }
+
+    #[test]
+    fn default_material_only_when_used_with_one_warning() {
+        let obj = "\
+mtllib test.mtl
+v 0 0 0
+v 1 0 0
+v 0 1 0
+f 1 2 3
+f 1 2 3
+usemtl grey
+f 1 2 3
+";
+        let desc = parse(obj).unwrap();
+        assert_eq!(desc.materials.len(), 3);
+        let default = &desc.materials[2];
+        assert_eq!(default.name, "default");
+        assert_eq!(default.reflectance, Rgb::splat(0.5));
+        assert_eq!(default.emission, Rgb::ZERO);
+        let mats: Vec<_> = desc.objects[0].faces.iter().map(|f| f.material).collect();
+        assert_eq!(mats, [2, 2, 0]);
+        assert_eq!(warning_lines(&desc, "no material"), [5]);
+        assert_eq!(desc.warnings.len(), 1);
+
+        // All faces named: no default material, no warning.
+        let desc =
+            parse("mtllib test.mtl\nusemtl lamp\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+        assert_eq!(desc.materials.len(), 2);
+        assert!(desc.warnings.is_empty());
+    }
+
+    #[test]
+    fn unknown_material_falls_back_with_warning() {
+        let obj = "\
+mtllib test.mtl
+v 0 0 0
+v 1 0 0
+v 0 1 0
+usemtl nope
+f 1 2 3
+usemtl grey
+f 1 2 3
+usemtl other
+f 1 2 3
+";
+        let desc = parse(obj).unwrap();
+        let mats: Vec<_> = desc.objects[0].faces.iter().map(|f| f.material).collect();
+        assert_eq!(mats, [2, 0, 2]);
+        assert_eq!(desc.materials[2].name, "default");
+        assert_eq!(warning_lines(&desc, "unknown material 'nope'"), [5]);
+        assert_eq!(warning_lines(&desc, "unknown material 'other'"), [9]);
+        assert!(warning_lines(&desc, "no material").is_empty());
+    }
+
+    #[test]
+    fn unreadable_mtllib_warns_and_falls_back() {
+        let obj = "\
+v 0 0 0
+v 1 0 0
+v 0 1 0
+mtllib missing.mtl test.mtl
+usemtl from_missing
+f 1 2 3
+usemtl lamp
+f 1 2 3
+";
+        let mut asked = Vec::new();
+        let mut read = |name: &str| {
+            asked.push(name.to_owned());
+            serve(&[("test.mtl", MTL)])(name)
+        };
+        let desc = parse_obj(obj.as_bytes(), "test.obj", 1.0, &mut read).unwrap();
+        assert_eq!(asked, ["missing.mtl", "test.mtl"]);
+        let w = &desc.warnings[0];
+        assert_eq!(w.location, Some(loc("test.obj", 4)));
+        assert!(w.message.contains("'missing.mtl'"), "{w}");
+        assert!(w.message.contains("no such file: missing.mtl"), "{w}");
+        assert_eq!(warning_lines(&desc, "unknown material 'from_missing'"), [5]);
+        let mats: Vec<_> = desc.objects[0].faces.iter().map(|f| f.material).collect();
+        assert_eq!(mats, [2, 1]);
+    }
+
+    #[test]
+    fn mtllib_loaded_once_and_named_relative_to_obj() {
+        let mut calls = 0;
+        let mut read = |_: &str| {
+            calls += 1;
+            Ok(b"newmtl a\nKd 0.1\nfoo 1\n".to_vec())
+        };
+        let desc = parse_obj(
+            b"mtllib lib.mtl\nmtllib lib.mtl\n",
+            "scenes/x.obj",
+            1.0,
+            &mut read,
+        )
+        .unwrap();
+        assert_eq!(calls, 1);
+        assert_eq!(desc.materials.len(), 1);
+        let w = &desc.warnings[0];
+        assert_eq!(
+            w.to_string(),
+            "scenes/lib.mtl:3: unknown material key 'foo' ignored"
+        );
+    }
+
+    #[test]
+    fn ignored_elements_and_unknown_keywords_warn() {
+        let obj = "\
+v 0 0 0
+v 1 0 0
+l 1 2
+p 1
+vp 0.5
+curv 0 1 1 2
+";
+        let desc = parse(obj).unwrap();
+        assert_eq!(warning_lines(&desc, "'l'"), [3]);
+        assert_eq!(warning_lines(&desc, "'p'"), [4]);
+        assert_eq!(warning_lines(&desc, "unknown keyword 'vp'"), [5]);
+        assert_eq!(warning_lines(&desc, "unknown keyword 'curv'"), [6]);
+        assert_eq!(desc.warnings.len(), 4);
+    }
+
+    #[test]
+    fn comments_whitespace_crlf_continuations_and_bom() {
+        let obj = "\u{feff}# header\r\n\
+                   \r\n\
+                   \t  \r\n\
+                   v 0 0 0 # inline comment\r\n\
+                   \tv   1  0  0   \r\n\
+                   v 0 \\\r\n\
+                   1 \\   \r\n\
+                   0\r\n\
+                   v 5 5 5 1.0\r\n\
+                   f 1 2 \\\n3 # a triangle\n\
+                   # f 1 2 4\n\
+                   f 1 2 4\\";
+        let desc = parse(obj).unwrap();
+        assert_eq!(desc.positions.len(), 4);
+        assert_eq!(desc.positions[2], Vec3::new(0.0, 1.0, 0.0));
+        assert_eq!(desc.positions[3], Vec3::new(5.0, 5.0, 5.0));
+        assert_eq!(vertices(&desc), [vec![0, 1, 2], vec![0, 1, 3]]);
+        // A continued line is reported where it starts.
+        assert_eq!(desc.objects[0].faces[0].source.line, 10);
+        assert_eq!(desc.objects[0].faces[1].source.line, 13);
+
+        // Line numbers count physical lines through continuations.
+        expect_error(b"v 0 \\\n0 \\\n0\nv x 0 0\n", 4, "found 'x'");
+    }
+
+    #[test]
+    fn vertex_errors() {
+        let err = expect_error(b"v 0 0 0\nv 1 abc 0\n", 2, "found 'abc'");
+        assert_eq!(
+            err.to_string(),
+            "test.obj:2: expected 3 numbers after 'v', found 'abc'"
+        );
+        expect_error(
+            b"\n\nv 1 2\n",
+            3,
+            "expected 3 numbers after 'v', found only 2",
+        );
+        expect_error(b"v\n", 1, "found only 0");
+        expect_error(b"v 1 2 nan\n", 1, "'nan' is not a finite number");
+        expect_error(b"# c\nv inf 2 3\n", 2, "'inf' is not a finite number");
+        expect_error(b"v 1 -1e400 3\n", 1, "'-1e400' is not a finite number");
+        expect_error(b"v 1 2 3 w\n", 1, "found 'w'");
+    }
+
+    #[test]
+    fn face_errors() {
+        let tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+        let with = |face: &str| format!("{tri}{face}\n").into_bytes();
+        expect_error(&with("f 1 2 0"), 4, "index 0");
+        expect_error(
+            &with("f 1 2 4"),
+            4,
+            "vertex index 4 in face is out of range",
+        );
+        expect_error(
+            &with("f -4 1 2"),
+            4,
+            "vertex index -4 in face is out of range",
+        );
+        expect_error(&with("f 1 2"), 4, "at least 3 vertices, found 2");
+        expect_error(&with("f"), 4, "found 0");
+        expect_error(&with("f 1 2 x"), 4, "found 'x'");
+        expect_error(&with("f 1 2 3.0"), 4, "found '3.0'");
+        expect_error(&with("f 1 2 /3"), 4, "found '/3'");
+        expect_error(&with("f 1 2 3/"), 4, "found '3/'");
+        expect_error(&with("f 1 2 3/1/"), 4, "found '3/1/'");
+        expect_error(&with("f 1 2 3/a/1"), 4, "found '3/a/1'");
+        expect_error(&with("f 1 2 3/1/1/1"), 4, "found '3/1/1/1'");
+        expect_error(&with("f 1 2 99999999999999999999"), 4, "found '9999");
+        // Forward references are out of range: only earlier vertices count.
+        expect_error(
+            b"v 0 0 0\nv 1 0 0\nf 1 2 3\nv 0 1 0\n",
+            3,
+            "2 vertices are defined",
+        );
+        // Other malformed statements.
+        expect_error(b"usemtl\n", 1, "expected a material name after 'usemtl'");
+        expect_error(b"\nmtllib\n", 2, "expected a file name after 'mtllib'");
+    }
+
+    #[test]
+    fn non_utf8_is_an_error_at_its_line() {
+        expect_error(b"v 0 0 0\n# caf\xe9\n", 2, "not valid UTF-8");
+        expect_error(b"v 0 0 0\r\nv 1 \xff 0\r\n", 2, "byte 0xff at column 5");
+        let mut materials = Vec::new();
+        let mut warnings = Vec::new();
+        let err = parse_mtl(
+            b"newmtl a\n\nKd \x80\n",
+            "m.mtl",
+            &mut materials,
+            &mut warnings,
+        )
+        .unwrap_err();
+        assert_eq!(err.location, Some(loc("m.mtl", 3)));
+    }
+
+    #[test]
+    fn mtl_errors_name_the_mtl_file_and_line() {
+        expect_mtl_error("Kd 1 1 1\n", 1, "'Kd' before any 'newmtl'");
+        expect_mtl_error("# c\n\nfoo\nnewmtl a\n", 3, "'foo' before any 'newmtl'");
+        expect_mtl_error(
+            "newmtl a\nKd 1 x 1\n",
+            2,
+            "expected 1 or 3 numbers after 'Kd', found 'x'",
+        );
+        expect_mtl_error("newmtl a\nKd 1 1\n", 2, "found 2");
+        expect_mtl_error("newmtl a\nKd 1 1 1 1\n", 2, "found 4");
+        expect_mtl_error("newmtl a\nKd\n", 2, "found 0");
+        expect_mtl_error(
+            "newmtl a\nKe 1 nan 1\n",
+            2,
+            "'Ke' value 'nan' is not a finite number",
+        );
+        expect_mtl_error("newmtl a\nKe 1e999\n", 2, "'1e999' is not a finite number");
+        expect_mtl_error("newmtl a\nKa inf 0 0\n", 2, "not a finite number");
+        expect_mtl_error("newmtl a\nKs 1 2 y\n", 2, "found 'y'");
+        expect_mtl_error(
+            "newmtl a\ntwo_sided yes\n",
+            2,
+            "expected 1 or 0 after 'two_sided', found 'yes'",
+        );
+        expect_mtl_error("newmtl a\ntwosided\n", 2, "found nothing");
+        expect_mtl_error(
+            "newmtl a\nnewmtl\n",
+            2,
+            "expected a material name after 'newmtl'",
+        );
+
+        // Through parse_obj, the MTL error keeps the MTL's name and line.
+        let err =
+            parse_with("mtllib bad.mtl\n", &[("bad.mtl", "newmtl a\n\nKd 0 0 q\n")]).unwrap_err();
+        assert_eq!(err.location, Some(loc("bad.mtl", 3)));
+        assert!(err.to_string().starts_with("bad.mtl:3: "), "{err}");
+    }
+
+    #[test]
+    fn mtl_values_and_warnings() {
+        let (materials, warnings) = mtl("\
+newmtl a
+Ka 0 0 0
+Kd 0.25 0.5 0.75
+Ks 0 0 0
+Ns 10
+Ni 1.5
+d 1
+Tr 0
+illum 2
+map_Kd tex.png
+KD 0.3
+newmtl b
+Kd 1.5 -1 0.5
+Ka 0.1 0.1 0.1
+Ks 0.5 0.5 0.5
+Ks 0.2
+TWOSIDED 1
+Pr 0.5
+newmtl c
+Ke 3
+two_sided 0
+");
+        assert_eq!(materials.len(), 3);
+        // KD is accepted case-insensitively; the later Kd wins.
+        assert_eq!(materials[0].reflectance, Rgb::splat(0.3));
+        // Out-of-range values are stored as given, for Scene::build to report.
+        assert_eq!(materials[1].reflectance, Rgb::new(1.5, -1.0, 0.5));
+        assert!(materials[1].two_sided);
+        assert_eq!(materials[1].emission, Rgb::ZERO);
+        assert_eq!(materials[2].emission, Rgb::splat(3.0));
+        assert_eq!(materials[2].reflectance, Rgb::splat(DEFAULT_REFLECTANCE));
+        assert!(!materials[2].two_sided);
+        assert_eq!(materials[2].source, loc("m.mtl", 19));
+        let lines = |needle: &str| -> Vec<u32> {
+            warnings
+                .iter()
+                .filter(|w| w.message.contains(needle))
+                .map(|w| w.location.as_ref().map_or(0, |l| l.line))
+                .collect()
+        };
+        assert_eq!(lines("Ka (ambient colour) is not emission"), [14]);
+        assert_eq!(lines("Ke"), [14]);
+        assert_eq!(lines("specular reflection (Ks) is ignored"), [15]);
+        assert_eq!(lines("unknown material key 'Pr'"), [18]);
+        assert_eq!(lines("has no Kd"), [19]);
+        assert_eq!(warnings.len(), 4, "{warnings:?}");
+    }
+
+    #[test]
+    fn duplicate_materials_warn_and_later_wins() {
+        let obj = "\
+mtllib one.mtl two.mtl
+v 0 0 0
+v 1 0 0
+v 0 1 0
+usemtl m
+f 1 2 3
+";
+        let one = "newmtl m\nKd 0.1\nnewmtl m\nKd 0.2\n";
+        let two = "newmtl m\nKd 0.3\n";
+        let desc = parse_with(obj, &[("one.mtl", one), ("two.mtl", two)]).unwrap();
+        assert_eq!(desc.materials.len(), 3);
+        let face = &desc.objects[0].faces[0];
+        assert_eq!(
+            desc.materials[face.material as usize].reflectance,
+            Rgb::splat(0.3)
+        );
+        assert_eq!(face.material, 2);
+        let dup: Vec<_> = desc
+            .warnings
+            .iter()
+            .filter(|w| w.message.contains("defined again"))
+            .map(|w| w.to_string())
+            .collect();
+        assert_eq!(dup.len(), 2, "{dup:?}");
+        assert!(dup[0].starts_with("one.mtl:3: "), "{dup:?}");
+        assert!(dup[0].contains("(first at one.mtl:1)"), "{dup:?}");
+        assert!(dup[1].starts_with("two.mtl:1: "), "{dup:?}");
+        assert!(dup[1].contains("(first at one.mtl:3)"), "{dup:?}");
+
+        // A usemtl between two libraries sees the earlier definition.
+        let obj = "\
+v 0 0 0
+v 1 0 0
+v 0 1 0
+mtllib one.mtl
+usemtl m
+f 1 2 3
+mtllib two.mtl
+f 1 2 3
+usemtl m
+f 1 2 3
+";
+        let desc = parse_with(obj, &[("one.mtl", one), ("two.mtl", two)]).unwrap();
+        let mats: Vec<_> = desc.objects[0].faces.iter().map(|f| f.material).collect();
+        assert_eq!(mats, [1, 1, 2]);
+    }
+
+    #[test]
+    fn cornell_box_parses() {
+        let dir = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../../shared/scenes/cornell_box"
+        );
+        let obj_path = format!("{dir}/cornell_box.obj");
+        let bytes = std::fs::read(&obj_path)
+            .unwrap_or_else(|e| panic!("the shared Cornell box must exist at {obj_path}: {e}"));
+        let mut read =
+            |name: &str| std::fs::read(format!("{dir}/{name}")).map_err(|e| e.to_string());
+        let desc = parse_obj(&bytes, "cornell_box.obj", 0.001, &mut read).unwrap();
+        assert_eq!(desc.metres_per_unit, 0.001);
+        assert_eq!(desc.positions.len(), 76);
+        let summary: Vec<_> = desc
+            .objects
+            .iter()
+            .map(|o| (o.name.as_str(), o.faces.len()))
+            .collect();
+        assert_eq!(
+            summary,
+            [
+                ("floor", 3),
+                ("light", 1),
+                ("ceiling", 1),
+                ("back_wall", 1),
+                ("green_wall", 1),
+                ("red_wall", 1),
+                ("short_block", 5),
+                ("tall_block", 5),
+            ]
+        );
+        let faces: Vec<&FaceDesc> = desc.objects.iter().flat_map(|o| &o.faces).collect();
+        assert_eq!(faces.len(), 18);
+        assert!(faces.iter().all(|f| f.vertices.len() == 4));
+        let names: Vec<_> = desc.materials.iter().map(|m| m.name.as_str()).collect();
+        assert_eq!(names, ["white", "red", "green", "blue", "light"]);
+        let light = &desc.objects[1].faces[0];
+        assert_eq!(light.vertices, [12, 13, 14, 15]);
+        assert_eq!(light.source, loc("cornell_box.obj", 37));
+        assert_eq!(desc.materials[light.material as usize].name, "light");
+        assert_eq!(desc.materials[4].reflectance, Rgb::ONE);
+        assert_eq!(desc.materials[4].emission, Rgb::ZERO);
+        assert_eq!(desc.objects[4].faces[0].material, 2); // green_wall
+        assert_eq!(desc.objects[5].faces[0].material, 1); // red_wall
+        assert_eq!(desc.positions[0], Vec3::new(552.8, 0.0, 0.0));
+        assert_eq!(desc.warnings.len(), 1, "{:?}", desc.warnings);
+        let ka = &desc.warnings[0];
+        assert_eq!(ka.location, Some(loc("cornell_box.mtl", 22)));
+        assert!(
+            ka.message.contains("Ka (ambient colour) is not emission"),
+            "{ka}"
+        );
+    }
+
+    /// Deterministic pseudo-random numbers (SplitMix64).
+    struct Rng(u64);
+
+    impl Rng {
+        fn next(&mut self) -> u64 {
+            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = self.0;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            z ^ (z >> 31)
+        }
+        fn below(&mut self, n: usize) -> usize {
+            (self.next() % n.max(1) as u64) as usize
+        }
+    }
+
+    const TOKENS: &[&str] = &[
+        "f",
+        "v",
+        "/",
+        "-",
+        "nan",
+        "1e400",
+        "-1e400",
+        "inf",
+        " ",
+        "\n",
+        "\r\n",
+        "\\",
+        "\\\n",
+        "#",
+        "0",
+        "-1",
+        "-99",
+        "4294967296",
+        "//",
+        "o",
+        "g",
+        "usemtl",
+        "mtllib",
+        "newmtl",
+        "Kd",
+        "Ke",
+        "Ka",
+        "Ks",
+        "l",
+        "p",
+        "\u{feff}",
+        "\u{e9}",
+        "\t",
+        "1/1/1",
+        "",
+    ];
+
+    fn mutate(rng: &mut Rng, base: &[u8]) -> Vec<u8> {
+        let mut bytes = base.to_vec();
+        for _ in 0..1 + rng.below(4) {
+            let at = rng.below(bytes.len() + 1);
+            match rng.below(6) {
+                0 => {
+                    if let Some(b) = bytes.get_mut(at) {
+                        *b = rng.next() as u8;
+                    }
+                }
+                1 => bytes.truncate(at),
+                2 | 3 => {
+                    let token = TOKENS[rng.below(TOKENS.len())].as_bytes();
+                    bytes.splice(at..at, token.iter().copied());
+                }
+                4 => {
+                    let end = (at + rng.below(16)).min(bytes.len());
+                    bytes.drain(at..end);
+                }
+                _ => {
+                    let end = (at + rng.below(64)).min(bytes.len());
+                    let copy = bytes[at..end].to_vec();
+                    let to = rng.below(bytes.len() + 1);
+                    bytes.splice(to..to, copy);
+                }
+            }
+        }
+        bytes
+    }
+
+    fn line_count(bytes: &[u8]) -> u32 {
+        bytes.split(|&b| b == b'\n').count() as u32
+    }
+
+    #[test]
+    fn mutated_input_never_panics_and_errors_have_locations() {
+        let obj = "\
+# fuzz base
+mtllib base.mtl missing.mtl
+o first
+usemtl lamp
+v 0 0 0
+v 1 0 0 1
+v 1 1 0
+v 0 1 \\
+  0
+vt 0 0
+vn 0 0 1
+f 1/1/1 2/1/1 3//1 4
+g second part\r
+usemtl grey\r
+v 0 0 1\r
+v 1 0 1\r
+v 1 1 1\r
+f -3 -2 -1\r
+f 5 6 7 -4 -1
+l 1 2
+s 1
+usemtl nowhere
+f 1 2 3
+";
+        let base_mtl = "newmtl grey\nKd 0.5\nKa 0.1\nKs 0.2 0.2 0.2\nnewmtl lamp\nKd 0.1 0.2 0.3\nKe 5 5 5\ntwo_sided 1\n";
+        // The base itself parses.
+        let desc = parse_with(obj, &[("base.mtl", base_mtl)]).unwrap();
+        assert_eq!(vertices(&desc).len(), 4);
+
+        let mut rng = Rng(0x5EED);
+        let (mut oks, mut errs) = (0, 0);
+        for _ in 0..4000 {
+            let obj_bytes = mutate(&mut rng, obj.as_bytes());
+            let mtl_bytes = if rng.below(4) == 0 {
+                mutate(&mut rng, base_mtl.as_bytes())
+            } else {
+                base_mtl.as_bytes().to_vec()
+            };
+            let mut read = |name: &str| {
+                if name == "base.mtl" {
+                    Ok(mtl_bytes.clone())
+                } else {
+                    Err(format!("cannot open {name}"))
+                }
+            };
+            let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                parse_obj(&obj_bytes, "fuzz.obj", 1.0, &mut read)
+            }));
+            let Ok(result) = result else {
+                panic!(
+                    "parse_obj panicked on OBJ {:?} with MTL {:?}",
+                    String::from_utf8_lossy(&obj_bytes),
+                    String::from_utf8_lossy(&mtl_bytes)
+                );
+            };
+            let lines_in = |file: &str| match file {
+                "fuzz.obj" => line_count(&obj_bytes),
+                "base.mtl" => line_count(&mtl_bytes),
+                other => panic!("unexpected file {other:?}"),
+            };
+            match result {
+                Ok(desc) => {
+                    oks += 1;
+                    for object in &desc.objects {
+                        assert!(!object.faces.is_empty());
+                        for face in &object.faces {
+                            assert!(face.vertices.len() >= 3);
+                            assert!(face
+                                .vertices
+                                .iter()
+                                .all(|&v| (v as usize) < desc.positions.len()));
+                            assert!((face.material as usize) < desc.materials.len());
+                        }
+                    }
+                    assert!(desc.positions.iter().all(|p| p.is_finite()));
+                    for w in &desc.warnings {
+                        let l = w.location.as_ref().expect("warnings have locations");
+                        assert!(l.line >= 1 && l.line <= lines_in(&l.file), "{w}");
+                    }
+                }
+                Err(err) => {
+                    errs += 1;
+                    assert_eq!(err.kind, ErrorKind::Parse, "{err}");
+                    let l = err.location.as_ref().expect("errors have locations");
+                    assert!(l.line >= 1 && l.line <= lines_in(&l.file), "{err}");
+                    assert!(!err.message.is_empty());
+                }
+            }
+        }
+        // The mutations exercise both outcomes.
+        assert!(oks > 100 && errs > 100, "ok {oks}, errors {errs}");
+    }
+}

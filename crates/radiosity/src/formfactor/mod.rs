@@ -1,0 +1,216 @@
+//! Form factors: the fraction `F_ij` of the energy leaving element i that arrives at
+//! element j directly (with occlusion). Dimensionless, `0 ≤ F_ij ≤ 1`.
+//!
+//! The contract, [`FormFactor`], computes one row at a time. Implementations:
+//! [`hemicube::Hemicube`] and [`raycast::RayCast`]; [`analytic`] holds the exact
+//! unoccluded point-to-polygon factor and textbook closed forms.
+//!
+//! Two properties are checked after every pass ([`FormFactorStats`]): reciprocity
+//! `A_i F_ij = A_j F_ji` and row sums `Σ_j F_ij ≤ 1` (= 1 for an element inside a closed
+//! scene).
+
+pub mod analytic;
+pub mod hemicube;
+pub mod raycast;
+#[allow(missing_docs)]
+mod _placeholder {}
+
+use crate::error::{Error, ErrorKind, Result};
+use crate::geometry::ElementId;
+
+/// One row of the form factor matrix at a time.
+pub trait FormFactor: Sync {
+    /// Write `F_ij` for every element j into `out` (length = number of elements),
+    /// overwriting it. Must be deterministic: the same row for the same inputs.
+    fn row(&self, i: ElementId, out: &mut [f32]);
+}
+
+/// Which method computes form factors, with its parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Method {
+    /// Hemicube item buffers; `resolution` pixels across the top face (even; default 128).
+    Hemicube {
+        /// Pixels across the top face.
+        resolution: usize,
+    },
+    /// Ray casting; `samples` stratified sample pairs per element pair (default 16), seed
+    /// for the sample jitter (default 1).
+    RayCast {
+        /// Sample points per element pair.
+        samples: usize,
+        /// Seed of the jitter; the result depends on it and not on the thread count.
+        seed: u64,
+    },
+}
+
+impl Method {
+    /// Short name (`hemicube`, `raycast`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            Method::Hemicube { .. } => "hemicube",
+            Method::RayCast { .. } => "raycast",
+        }
+    }
+}
+
+/// A dense form factor matrix, row-major, `f32`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FormFactorMatrix {
+    n: usize,
+    data: Vec<f32>,
+}
+
+impl FormFactorMatrix {
+    /// Bytes a dense matrix of `n` elements needs.
+    pub fn bytes(n: usize) -> u128 {
+        (n as u128) * (n as u128) * 4
+    }
+
+    /// Compute every row with `ff`. `progress(rows_done)` is called now and then (from
+    /// worker threads). Fails with [`ErrorKind::MemoryBudget`] when the matrix would need
+    /// more than `budget_bytes`.
+    pub fn compute(
+        ff: &dyn FormFactor,
+        n: usize,
+        budget_bytes: u128,
+        progress: &(dyn Fn(usize) + Sync),
+    ) -> Result<FormFactorMatrix> {
+        let need = Self::bytes(n);
+        if need > budget_bytes {
+            return Err(Error::new(
+                ErrorKind::MemoryBudget,
+                format!(
+                    "a dense form factor matrix of {n} elements needs {:.2} GiB, more than the \
+                     memory budget of {:.2} GiB",
+                    need as f64 / (1u64 << 30) as f64,
+                    budget_bytes as f64 / (1u64 << 30) as f64
+                ),
+            ));
+        }
+        let mut data = vec![0.0f32; n * n];
+        let done = std::sync::atomic::AtomicUsize::new(0);
+        let work = |(i, row): (usize, &mut [f32])| {
+            ff.row(ElementId(i as u32), row);
+            let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            if d % 64 == 0 || d == n {
+                progress(d);
+            }
+        };
+        if n > 0 {
+            #[cfg(feature = "parallel")]
+            {
+                use rayon::prelude::*;
+                data.par_chunks_mut(n).enumerate().for_each(work);
+            }
+            #[cfg(not(feature = "parallel"))]
+            data.chunks_mut(n).enumerate().for_each(work);
+        }
+        Ok(FormFactorMatrix { n, data })
+    }
+
+    /// A matrix from row-major data (`data.len() == n²`).
+    pub fn from_rows(n: usize, data: Vec<f32>) -> Result<FormFactorMatrix> {
+        if data.len() != n * n {
+            return Err(Error::new(
+                ErrorKind::Mismatch,
+                format!("{} values do not make a {n}×{n} matrix", data.len()),
+            ));
+        }
+        Ok(FormFactorMatrix { n, data })
+    }
+
+    /// Number of rows (elements).
+    pub fn len(&self) -> usize {
+        self.n
+    }
+    /// True for a 0×0 matrix.
+    pub fn is_empty(&self) -> bool {
+        self.n == 0
+    }
+    /// Row i: `F_ij` for all j.
+    pub fn row(&self, i: usize) -> &[f32] {
+        &self.data[i * self.n..(i + 1) * self.n]
+    }
+    /// Entry `F_ij`.
+    pub fn get(&self, i: usize, j: usize) -> f32 {
+        self.data[i * self.n + j]
+    }
+    /// Row sums `Σ_j F_ij`.
+    pub fn row_sums(&self) -> Vec<f64> {
+        (0..self.n)
+            .map(|i| self.row(i).iter().map(|&x| x as f64).sum())
+            .collect()
+    }
+
+    /// Reciprocity error `max |A_i F_ij − A_j F_ji| / max A_i F_ij` over all pairs.
+    pub fn reciprocity_error(&self, area: &[f64]) -> f64 {
+        let n = self.n;
+        let per_row = |i: usize| {
+            let mut num = 0.0f64;
+            let mut den = 0.0f64;
+            for j in 0..n {
+                let a = area[i] * self.get(i, j) as f64;
+                den = den.max(a);
+                if j > i {
+                    num = num.max((a - area[j] * self.get(j, i) as f64).abs());
+                }
+            }
+            (num, den)
+        };
+        #[cfg(feature = "parallel")]
+        let (num, den) = {
+            use rayon::prelude::*;
+            (0..n)
+                .into_par_iter()
+                .map(per_row)
+                .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)))
+        };
+        #[cfg(not(feature = "parallel"))]
+        let (num, den) = (0..n)
+            .map(per_row)
+            .fold((0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
+        if den > 0.0 {
+            num / den
+        } else {
+            0.0
+        }
+    }
+
+    /// Statistics of this matrix.
+    pub fn stats(&self, area: &[f64]) -> FormFactorStats {
+        let mut s = FormFactorStats::from_row_sums(&self.row_sums(), area);
+        s.reciprocity_error = Some(self.reciprocity_error(area));
+        s
+    }
+}
+
+/// Checks of a form factor pass.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct FormFactorStats {
+    /// `max |A_i F_ij − A_j F_ji| / max A_i F_ij`; `None` when F was not stored.
+    pub reciprocity_error: Option<f64>,
+    /// Smallest row sum.
+    pub row_sum_min: f64,
+    /// Largest row sum (above 1 means the method over-counts).
+    pub row_sum_max: f64,
+    /// Mean row sum.
+    pub row_sum_mean: f64,
+    /// Area-weighted mean row sum: the fraction of all emitted energy that reaches some
+    /// element directly (1 in a closed scene).
+    pub row_sum_area_mean: f64,
+}
+
+impl FormFactorStats {
+    /// Row-sum statistics (reciprocity unknown).
+    pub fn from_row_sums(sums: &[f64], area: &[f64]) -> FormFactorStats {
+        let n = sums.len().max(1) as f64;
+        let total: f64 = area.iter().sum();
+        FormFactorStats {
+            reciprocity_error: None,
+            row_sum_min: sums.iter().copied().fold(f64::INFINITY, f64::min),
+            row_sum_max: sums.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            row_sum_mean: sums.iter().sum::<f64>() / n,
+            row_sum_area_mean: sums.iter().zip(area).map(|(s, a)| s * a).sum::<f64>() / total,
+        }
+    }
+}

@@ -1,0 +1,1 @@
+//! Ray-cast form factors (placeholder until the BVH lands).
