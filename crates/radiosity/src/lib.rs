@@ -9,7 +9,10 @@ pub mod geometry;
 pub mod error;
 pub mod formfactor;
 pub mod math;
+pub mod pipeline;
+pub mod render;
 pub mod scene;
+pub mod solve;
 
 pub use error::{Error, ErrorKind, Result, SourceLoc};
 pub use math::{Rgb, Vec3};

@@ -23,6 +23,7 @@ fn hemicube_parallel_squares_match_howell_c11_within_1_percent() {
     assert_eq!(m.len(), 128);
     let h = Hemicube::new(s.geometry(), &m, 128).unwrap();
     let f = face_to_face(&m, hemicube_rows(&h, m.len()), 0, 1);
+    eprintln!("hemicube F = {f}");
     let exact = parallel_rectangles(1.0, 1.0, 1.0);
     assert!((f - exact).abs() / exact < 0.01, "F = {f}, exact {exact}");
 }
@@ -33,6 +34,7 @@ fn hemicube_perpendicular_squares_match_howell_c14_within_1_percent() {
     let m = mesh(&s, 0.125);
     let h = Hemicube::new(s.geometry(), &m, 128).unwrap();
     let f = face_to_face(&m, hemicube_rows(&h, m.len()), 0, 1);
+    eprintln!("hemicube F = {f}");
     let exact = perpendicular_rectangles(1.0, 1.0, 1.0);
     assert!((f - exact).abs() / exact < 0.01, "F = {f}, exact {exact}");
 }
@@ -47,4 +49,53 @@ fn hemicube_rows_of_a_closed_box_sum_to_one() {
     assert!((st.row_sum_min - 1.0).abs() < 1e-3, "{st:?}");
     assert!((st.row_sum_max - 1.0).abs() < 1e-3, "{st:?}");
     let _ = Vec3::ZERO;
+}
+
+fn raycast_check(scene: &radiosity::scene::Scene, exact: f64) {
+    use radiosity::accel::Bvh;
+    use radiosity::formfactor::raycast::RayCast;
+    let m = mesh(scene, 0.125);
+    let (tris, face) = radiosity::pipeline::scene_triangles(scene);
+    let bvh = Bvh::build(&tris);
+    let rc = RayCast::new(scene.geometry(), &m, &bvh, &face, 16, 7).unwrap();
+    let n = m.len();
+    let f = face_to_face(
+        &m,
+        |i| {
+            let mut r = vec![0.0; n];
+            rc.row(ElementId(i as u32), &mut r);
+            r
+        },
+        0,
+        1,
+    );
+    eprintln!("raycast F = {f}, exact {exact}");
+    assert!((f - exact).abs() / exact < 0.01, "F = {f}, exact {exact}");
+}
+
+#[test]
+fn raycast_parallel_squares_match_howell_c11_within_1_percent() {
+    raycast_check(&parallel_squares(1.0), parallel_rectangles(1.0, 1.0, 1.0));
+}
+
+#[test]
+fn raycast_perpendicular_squares_match_howell_c14_within_1_percent() {
+    raycast_check(&perpendicular_squares(), perpendicular_rectangles(1.0, 1.0, 1.0));
+}
+
+#[test]
+fn raycast_rows_of_a_closed_box_sum_to_one_and_are_reciprocal() {
+    use radiosity::accel::Bvh;
+    use radiosity::formfactor::raycast::RayCast;
+    let s = closed_cube(1.0, Rgb::splat(0.5), Rgb::splat(1.0));
+    let m = mesh(&s, 0.25);
+    let (tris, face) = radiosity::pipeline::scene_triangles(&s);
+    let bvh = Bvh::build(&tris);
+    let rc = RayCast::new(s.geometry(), &m, &bvh, &face, 16, 1).unwrap();
+    let f = FormFactorMatrix::compute(&rc, m.len(), u128::MAX, &|_| {}).unwrap();
+    let st = f.stats(&m.element_area);
+    eprintln!("{st:?}");
+    assert!((st.row_sum_min - 1.0).abs() < 1e-3, "{st:?}");
+    assert!((st.row_sum_max - 1.0).abs() < 1e-3, "{st:?}");
+    assert!(st.reciprocity_error.unwrap() < 1e-6, "{st:?}");
 }

@@ -12,8 +12,6 @@
 pub mod analytic;
 pub mod hemicube;
 pub mod raycast;
-#[allow(missing_docs)]
-mod _placeholder {}
 
 use crate::error::{Error, ErrorKind, Result};
 use crate::geometry::ElementId;

@@ -1,1 +1,248 @@
-//! Ray-cast form factors (placeholder until the BVH lands).
+//! Ray-cast form factors, in the style of Wallace, Elmquist & Haines (1989): sample points
+//! over the areas of both elements, with occlusion tested by rays through the BVH.
+//!
+//! For a pair (a, b), each of `samples = m²` points x_k on a (an m × m Gauss–Legendre
+//! rule over the element, weights w_k) contributes the exact unoccluded factor from x_k
+//! to b (Lambert's contour formula, b clipped to x_k's hemisphere) times the visibility
+//! of a stratified, seeded, jittered point y_k on b:
+//!
+//! `F_ab ≈ Σ_k w_k F(dA(x_k) → A_b) · V(x_k, y_k)`.
+//!
+//! Unoccluded pairs are thus computed by a high-order quadrature of an exact kernel (which
+//! stays bounded for adjacent elements), and only partial occlusion is estimated
+//! stochastically. Each unordered pair is estimated once, from its
+//! lower-numbered element, with a seed derived from (seed, a, b), and the other direction
+//! follows by reciprocity: `A_a F_ab = A_b F_ba` holds exactly, and the result does not
+//! depend on the number of threads.
+//!
+//! Parameters: `samples` — rays per element pair, a perfect square m² (1..=1024,
+//! default 16); `seed` — jitter seed.
+
+use super::analytic::point_to_polygon;
+use super::FormFactor;
+use crate::accel::{Bvh, Ray};
+use crate::error::{Error, ErrorKind, Result};
+use crate::geometry::polygon::clip_to_halfspace;
+use crate::geometry::{ElementId, ElementKind, Geometry, Mesh};
+use crate::math::Vec3;
+
+/// Ray-cast form factors over a mesh.
+pub struct RayCast<'a> {
+    mesh: &'a Mesh,
+    bvh: &'a Bvh,
+    tri_face: &'a [u32],
+    samples: usize,
+    strata: usize,
+    seed: u64,
+    /// Gauss–Legendre nodes on [0, 1] and weights (summing to 1), m of them.
+    gauss: Vec<(f64, f64)>,
+}
+
+/// Gauss–Legendre nodes and weights of order m on [0, 1] (weights sum to 1), by Newton's
+/// method on the Legendre polynomial P_m.
+pub fn gauss_legendre(m: usize) -> Vec<(f64, f64)> {
+    let mut out = Vec::with_capacity(m);
+    for i in 0..m {
+        let mut x = (std::f64::consts::PI * (i as f64 + 0.75) / (m as f64 + 0.5)).cos();
+        let mut dp = 1.0;
+        for _ in 0..100 {
+            let (mut p0, mut p1) = (1.0, x);
+            for k in 2..=m {
+                let p2 = ((2 * k - 1) as f64 * x * p1 - (k - 1) as f64 * p0) / k as f64;
+                p0 = p1;
+                p1 = p2;
+            }
+            let pm = if m == 0 { 1.0 } else if m == 1 { x } else { p1 };
+            let pm1 = if m == 1 { 1.0 } else { p0 };
+            dp = m as f64 * (x * pm - pm1) / (x * x - 1.0);
+            let dx = pm / dp;
+            x -= dx;
+            if dx.abs() < 1e-15 {
+                break;
+            }
+        }
+        let w = 2.0 / ((1.0 - x * x) * dp * dp);
+        out.push((0.5 * (1.0 - x), 0.5 * w));
+    }
+    out.sort_by(|a, b| a.0.total_cmp(&b.0));
+    out
+}
+
+/// SplitMix64: a small, fast, well-mixed generator; enough for jitter.
+struct SplitMix(u64);
+impl SplitMix {
+    fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    fn next_f64(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+}
+
+impl<'a> RayCast<'a> {
+    /// Ray casting over `mesh`, with `bvh` built over the triangles of the scene's faces
+    /// and `tri_face[t]` the face of triangle t.
+    pub fn new(
+        _geometry: &'a Geometry,
+        mesh: &'a Mesh,
+        bvh: &'a Bvh,
+        tri_face: &'a [u32],
+        samples: usize,
+        seed: u64,
+    ) -> Result<Self> {
+        let strata = (samples as f64).sqrt().round() as usize;
+        if !(1..=1024).contains(&samples) || strata * strata != samples {
+            return Err(Error::new(
+                ErrorKind::InvalidConfig,
+                format!(
+                    "rays per element pair must be a perfect square from 1 to 1024 \
+                     (1, 4, 9, 16, 25, ...), got {samples}"
+                ),
+            ));
+        }
+        Ok(RayCast {
+            mesh,
+            bvh,
+            tri_face,
+            samples,
+            strata,
+            seed,
+            gauss: gauss_legendre(strata),
+        })
+    }
+
+    /// Gauss point k of element e and its weight (weights of an element sum to 1).
+    fn gauss_point(&self, e: usize, k: usize) -> (Vec3, f64) {
+        let (p, _) = self.mesh.element_points(ElementId(e as u32));
+        let m = self.strata;
+        let ((u, wu), (v, wv)) = (self.gauss[k % m], self.gauss[k / m]);
+        match self.mesh.element_kind[e] {
+            ElementKind::Triangle => {
+                // Collapsed square: x = p0 + u (p1 − p0) + u v (p2 − p1), dA ∝ u.
+                (p[0] + (p[1] - p[0]) * u + (p[2] - p[1]) * (u * v), wu * wv * 2.0 * u)
+            }
+            ElementKind::Quad => {
+                let x = p[0] * ((1.0 - u) * (1.0 - v))
+                    + p[1] * (u * (1.0 - v))
+                    + p[2] * (u * v)
+                    + p[3] * ((1.0 - u) * v);
+                let du = (p[1] - p[0]) * (1.0 - v) + (p[2] - p[3]) * v;
+                let dv = (p[3] - p[0]) * (1.0 - u) + (p[2] - p[1]) * u;
+                let jac = du.cross(dv).length() / self.mesh.element_area[e];
+                (x, wu * wv * jac)
+            }
+        }
+    }
+
+    /// A point on element e from unit-square coordinates (uniform in area).
+    fn point_on(&self, e: usize, u: f64, v: f64) -> Vec3 {
+        let (p, _) = self.mesh.element_points(ElementId(e as u32));
+        match self.mesh.element_kind[e] {
+            ElementKind::Triangle => {
+                let su = u.sqrt();
+                p[0] * (1.0 - su) + p[1] * (su * (1.0 - v)) + p[2] * (su * v)
+            }
+            // Elements are planar quads of a bilinear grid, close to parallelograms;
+            // bilinear sampling is uniform enough at element scale.
+            ElementKind::Quad => {
+                p[0] * ((1.0 - u) * (1.0 - v)) + p[1] * (u * (1.0 - v)) + p[2] * (u * v) + p[3] * ((1.0 - u) * v)
+            }
+        }
+    }
+
+    /// Jittered stratified sample k of m² in the unit square.
+    fn stratum(&self, k: usize, rng: &mut SplitMix) -> (f64, f64) {
+        let m = self.strata;
+        let (i, j) = (k % m, k / m);
+        ((i as f64 + rng.next_f64()) / m as f64, (j as f64 + rng.next_f64()) / m as f64)
+    }
+
+    /// `F_ab` for a < b, estimated from points on a.
+    fn pair(&self, a: usize, b: usize) -> f64 {
+        let m = self.mesh;
+        let (fa, fb) = (m.element_face[a], m.element_face[b]);
+        if fa == fb {
+            return 0.0;
+        }
+        let (na, nb) = (m.element_normal[a], m.element_normal[b]);
+        let (pa, ka) = m.element_points(ElementId(a as u32));
+        let (pb, kb) = m.element_points(ElementId(b as u32));
+        let (ca, cb) = (m.element_centroid[a], m.element_centroid[b]);
+        if pb[..kb].iter().all(|p| (*p - ca).dot(na) <= 0.0 && (*p - pa[0]).dot(na) <= 0.0)
+            || pa[..ka].iter().all(|p| (*p - cb).dot(nb) <= 0.0 && (*p - pb[0]).dot(nb) <= 0.0)
+        {
+            return 0.0;
+        }
+        let mut rng = SplitMix(
+            self.seed ^ (a as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ (b as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F),
+        );
+        let s = self.samples;
+        // y samples use the strata in a shuffled order so x_k and y_k are not correlated.
+        let offset = (rng.next_u64() % s as u64) as usize;
+        let mut clipped = Vec::with_capacity(8);
+        let mut sum = 0.0;
+        let skip = |t: u32| {
+            let f = self.tri_face[t as usize];
+            f == fa.0 || f == fb.0
+        };
+        for k in 0..s {
+            let (x, w) = self.gauss_point(a, k);
+            clip_to_halfspace(&pb[..kb], x, na, &mut clipped);
+            if clipped.len() < 3 {
+                continue;
+            }
+            let f = w * point_to_polygon(x, na, &clipped);
+            if f <= 0.0 {
+                continue;
+            }
+            let (u2, v2) = self.stratum((k * 7 + offset) % s, &mut rng);
+            let y = self.point_on(b, u2, v2);
+            let ray = Ray {
+                origin: x,
+                direction: y - x,
+            };
+            if !self.bvh.occluded(&ray, 1e-9, 1.0 - 1e-9, skip) {
+                sum += f;
+            }
+        }
+        sum
+    }
+}
+
+impl FormFactor for RayCast<'_> {
+    fn row(&self, i: ElementId, out: &mut [f32]) {
+        let i = i.index();
+        let area = &self.mesh.element_area;
+        for (j, o) in out.iter_mut().enumerate() {
+            *o = if j == i {
+                0.0
+            } else if i < j {
+                self.pair(i, j) as f32
+            } else {
+                (self.pair(j, i) * area[j] / area[i]) as f32
+            };
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::gauss_legendre;
+
+    #[test]
+    fn gauss_legendre_integrates_polynomials_exactly() {
+        for m in 1..=12 {
+            let g = gauss_legendre(m);
+            let wsum: f64 = g.iter().map(|p| p.1).sum();
+            assert!((wsum - 1.0).abs() < 1e-13, "m = {m}");
+            // Exact up to degree 2m − 1 on [0, 1]: ∫ x^d = 1/(d+1).
+            let d = 2 * m - 1;
+            let q: f64 = g.iter().map(|&(x, w)| w * x.powi(d as i32)).sum();
+            assert!((q - 1.0 / (d as f64 + 1.0)).abs() < 1e-12, "m = {m}: {q}");
+        }
+    }
+}

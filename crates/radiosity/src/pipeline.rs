@@ -1,0 +1,262 @@
+//! The whole solve in one call: mesh → form factors → solve → energy balance, with
+//! progress reported through an [`Observer`] and time per phase measured.
+//!
+//! This is what the command line and other front ends call; each piece is also usable on
+//! its own ([`crate::geometry::Mesh`], [`crate::formfactor`], [`crate::solve`]).
+
+use crate::accel::Bvh;
+use crate::error::{Error, ErrorKind, Result};
+use crate::formfactor::hemicube::Hemicube;
+use crate::formfactor::raycast::RayCast;
+use crate::formfactor::{FormFactor, FormFactorMatrix, FormFactorStats, Method};
+use crate::geometry::{ElementId, Mesh, MeshSettings};
+use crate::scene::Scene;
+use crate::solve::{
+    energy_balance, make_solver, run, EnergyBalance, Progress, Solution, SolverKind, StopCriteria,
+    System, Transport,
+};
+use std::time::{Duration, Instant};
+
+/// Everything that decides a solve. Defaults are those of the command line.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Config {
+    /// Meshing (default: about 4000 elements).
+    pub mesh: MeshSettings,
+    /// Form factor method (default: hemicube at resolution 128).
+    pub form_factors: Method,
+    /// Solver (default: Jacobi).
+    pub solver: SolverKind,
+    /// Stopping rule (default: tolerance 1e-4 of emitted power; 1000 sweeps, or
+    /// 1000 × elements shots for progressive refinement).
+    pub stop: StopCriteria,
+    /// Memory the dense form factor matrix may use, bytes (default 4 GiB). Above it,
+    /// progressive refinement computes rows as it shoots; other solvers refuse.
+    pub memory_budget: u64,
+}
+
+/// Default memory budget for the form factor matrix: 4 GiB.
+pub const DEFAULT_MEMORY_BUDGET: u64 = 4 << 30;
+
+impl Default for Config {
+    fn default() -> Self {
+        Config {
+            mesh: MeshSettings::TargetElements(4000),
+            form_factors: Method::Hemicube { resolution: 128 },
+            solver: SolverKind::Jacobi,
+            stop: StopCriteria {
+                tolerance: 1e-4,
+                max_iterations: 1000,
+            },
+            memory_budget: DEFAULT_MEMORY_BUDGET,
+        }
+    }
+}
+
+/// Phases of a solve.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Phase {
+    /// Subdividing faces into elements.
+    Mesh,
+    /// Building the BVH (ray casting only).
+    Bvh,
+    /// Computing (and storing) the form factor matrix.
+    FormFactors,
+    /// Iterating the solver.
+    Solve,
+    /// Row sums without a stored matrix (for the energy balance).
+    RowSums,
+}
+
+impl Phase {
+    /// Name for reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Phase::Mesh => "mesh",
+            Phase::Bvh => "bvh",
+            Phase::FormFactors => "form_factors",
+            Phase::Solve => "solve",
+            Phase::RowSums => "row_sums",
+        }
+    }
+}
+
+/// Receives progress. Methods may be called from worker threads.
+pub trait Observer: Sync {
+    /// A phase begins; `total` is its amount of work (rows, steps) when known.
+    fn begin(&self, _phase: Phase, _total: Option<u64>) {}
+    /// Work done so far in the current phase.
+    fn advance(&self, _phase: Phase, _done: u64) {}
+    /// A solver step finished.
+    fn step(&self, _progress: &Progress) {}
+    /// A phase ended after `elapsed`.
+    fn end(&self, _phase: Phase, _elapsed: Duration) {}
+}
+
+/// An observer that ignores everything.
+pub struct Silent;
+impl Observer for Silent {}
+
+/// The result of [`solve`].
+pub struct Outcome {
+    /// The elements.
+    pub mesh: Mesh,
+    /// Areas, reflectances and emission per element.
+    pub system: System,
+    /// Radiosity and irradiance per element.
+    pub solution: Solution,
+    /// Reciprocity and row sums of F.
+    pub form_factor_stats: FormFactorStats,
+    /// Row sums `Σ_j F_ij` per element.
+    pub row_sums: Vec<f64>,
+    /// Where the emitted power went.
+    pub energy: EnergyBalance,
+    /// Residual after each step.
+    pub history: Vec<Progress>,
+    /// Whether F was stored (false: rows computed as shot).
+    pub matrix_stored: bool,
+    /// Wall time per phase, in order.
+    pub timings: Vec<(Phase, Duration)>,
+}
+
+fn timed<T>(obs: &dyn Observer, t: &mut Vec<(Phase, Duration)>, phase: Phase, total: Option<u64>, f: impl FnOnce() -> T) -> T {
+    obs.begin(phase, total);
+    let start = Instant::now();
+    let out = f();
+    let el = start.elapsed();
+    obs.end(phase, el);
+    t.push((phase, el));
+    out
+}
+
+/// Build the triangle list of a scene's faces for ray queries, and the face of each
+/// triangle.
+pub fn scene_triangles(scene: &Scene) -> (Vec<[crate::math::Vec3; 3]>, Vec<u32>) {
+    let g = scene.geometry();
+    let mut tris = Vec::new();
+    let mut face = Vec::new();
+    for (fi, f) in g.faces.iter().enumerate() {
+        let idx = f.indices();
+        for k in 1..idx.len() - 1 {
+            tris.push([
+                g.positions[idx[0] as usize],
+                g.positions[idx[k] as usize],
+                g.positions[idx[k + 1] as usize],
+            ]);
+            face.push(fi as u32);
+        }
+    }
+    (tris, face)
+}
+
+/// Mesh, compute form factors, solve and check the energy balance.
+pub fn solve(scene: &Scene, config: &Config, obs: &dyn Observer) -> Result<Outcome> {
+    let mut timings = Vec::new();
+    let mesh = timed(obs, &mut timings, Phase::Mesh, None, || {
+        Mesh::build(scene.geometry(), config.mesh)
+    })?;
+    let n = mesh.len();
+    let fits = FormFactorMatrix::bytes(n) <= config.memory_budget as u128;
+    if !fits && config.solver.needs_matrix() {
+        return Err(Error::new(
+            ErrorKind::MemoryBudget,
+            format!(
+                "{n} elements need a {:.2} GiB form factor matrix, more than the memory budget \
+                 of {:.2} GiB, and the {} solver needs it stored: use --solver progressive, \
+                 fewer elements, or a larger --memory-budget",
+                FormFactorMatrix::bytes(n) as f64 / (1u64 << 30) as f64,
+                config.memory_budget as f64 / (1u64 << 30) as f64,
+                config.solver.name()
+            ),
+        ));
+    }
+    let system = System::new(scene, &mesh);
+    let bvh_data;
+    let hemicube;
+    let raycast;
+    let ff: &dyn FormFactor = match config.form_factors {
+        Method::Hemicube { resolution } => {
+            hemicube = Hemicube::new(scene.geometry(), &mesh, resolution)?;
+            &hemicube
+        }
+        Method::RayCast { samples, seed } => {
+            bvh_data = timed(obs, &mut timings, Phase::Bvh, None, || {
+                let (tris, face) = scene_triangles(scene);
+                (Bvh::build(&tris), face)
+            });
+            raycast = RayCast::new(scene.geometry(), &mesh, &bvh_data.0, &bvh_data.1, samples, seed)?;
+            &raycast
+        }
+    };
+    let advance = |phase: Phase| move |d: usize| obs.advance(phase, d as u64);
+    let matrix = if fits {
+        let adv = advance(Phase::FormFactors);
+        Some(timed(obs, &mut timings, Phase::FormFactors, Some(n as u64), || {
+            FormFactorMatrix::compute(ff, n, u128::MAX, &adv)
+        })?)
+    } else {
+        None
+    };
+    let transport = match &matrix {
+        Some(m) => Transport::Matrix(m),
+        None => Transport::Rows(ff),
+    };
+    let (solution, history) = timed(
+        obs,
+        &mut timings,
+        Phase::Solve,
+        Some(config.stop.max_iterations as u64),
+        || -> Result<_> {
+            let mut solver = make_solver(config.solver, &system, transport)?;
+            let history = run(solver.as_mut(), config.stop, |p| obs.step(p));
+            Ok((solver.solution(), history))
+        },
+    )?;
+    let (row_sums, stats) = match &matrix {
+        Some(m) => (m.row_sums(), m.stats(&system.area)),
+        None => {
+            let adv = advance(Phase::RowSums);
+            let sums = timed(obs, &mut timings, Phase::RowSums, Some(n as u64), || {
+                row_sums_without_matrix(ff, n, &adv)
+            });
+            let st = FormFactorStats::from_row_sums(&sums, &system.area);
+            (sums, st)
+        }
+    };
+    let energy = energy_balance(&system, &solution, &row_sums);
+    Ok(Outcome {
+        mesh,
+        system,
+        solution,
+        form_factor_stats: stats,
+        row_sums,
+        energy,
+        history,
+        matrix_stored: matrix.is_some(),
+        timings,
+    })
+}
+
+/// Row sums computed row by row without storing F.
+pub fn row_sums_without_matrix(ff: &dyn FormFactor, n: usize, progress: &(dyn Fn(usize) + Sync)) -> Vec<f64> {
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let one = |i: usize, row: &mut Vec<f32>| {
+        row.resize(n, 0.0);
+        ff.row(ElementId(i as u32), row);
+        let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        if d % 64 == 0 || d == n {
+            progress(d);
+        }
+        row.iter().map(|&x| x as f64).sum::<f64>()
+    };
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        (0..n).into_par_iter().map_with(Vec::new(), |row, i| one(i, row)).collect()
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        let mut row = Vec::new();
+        (0..n).map(|i| one(i, &mut row)).collect()
+    }
+}
