@@ -2,4 +2,7 @@
 //! warnings that name the file and line they come from.
 #![deny(missing_docs)]
 
+pub mod image;
 pub mod obj;
+pub mod solution;
+pub mod report;

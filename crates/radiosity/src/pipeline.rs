@@ -22,17 +22,20 @@ use std::time::{Duration, Instant};
 pub struct Config {
     /// Meshing (default: about 4000 elements).
     pub mesh: MeshSettings,
-    /// Form factor method (default: hemicube at resolution 128).
+    /// Form factor method (default: 2 × 2 hemicubes of resolution 64 per element, near field k = 3).
     pub form_factors: Method,
     /// Solver (default: Jacobi).
     pub solver: SolverKind,
-    /// Stopping rule (default: tolerance 1e-4 of emitted power; 1000 sweeps, or
-    /// 1000 × elements shots for progressive refinement).
+    /// Stopping rule (default: tolerance 1e-4 of emitted power; at most 10 000 sweeps,
+    /// or 1000 × elements shots for progressive refinement).
     pub stop: StopCriteria,
     /// Memory the dense form factor matrix may use, bytes (default 4 GiB). Above it,
     /// progressive refinement computes rows as it shoots; other solvers refuse.
     pub memory_budget: u64,
 }
+
+/// Rays per pair for the hemicube's near field.
+pub const NEAR_FIELD_RAYS: usize = 64;
 
 /// Default memory budget for the form factor matrix: 4 GiB.
 pub const DEFAULT_MEMORY_BUDGET: u64 = 4 << 30;
@@ -41,11 +44,15 @@ impl Default for Config {
     fn default() -> Self {
         Config {
             mesh: MeshSettings::TargetElements(4000),
-            form_factors: Method::Hemicube { resolution: 128 },
+            form_factors: Method::Hemicube {
+                resolution: 64,
+                points: 2,
+                near_field: 3.0,
+            },
             solver: SolverKind::Jacobi,
             stop: StopCriteria {
                 tolerance: 1e-4,
-                max_iterations: 1000,
+                max_iterations: None,
             },
             memory_budget: DEFAULT_MEMORY_BUDGET,
         }
@@ -117,6 +124,8 @@ pub struct Outcome {
     pub matrix_stored: bool,
     /// Wall time per phase, in order.
     pub timings: Vec<(Phase, Duration)>,
+    /// The form factor matrix, when it was stored.
+    pub matrix: Option<FormFactorMatrix>,
 }
 
 fn timed<T>(obs: &dyn Observer, t: &mut Vec<(Phase, Duration)>, phase: Phase, total: Option<u64>, f: impl FnOnce() -> T) -> T {
@@ -171,19 +180,25 @@ pub fn solve(scene: &Scene, config: &Config, obs: &dyn Observer) -> Result<Outco
         ));
     }
     let system = System::new(scene, &mesh);
-    let bvh_data;
+    let bvh_data = timed(obs, &mut timings, Phase::Bvh, None, || {
+        let (tris, face) = scene_triangles(scene);
+        (Bvh::build(&tris), face)
+    });
     let hemicube;
     let raycast;
     let ff: &dyn FormFactor = match config.form_factors {
-        Method::Hemicube { resolution } => {
-            hemicube = Hemicube::new(scene.geometry(), &mesh, resolution)?;
+        Method::Hemicube {
+            resolution,
+            points,
+            near_field,
+        } => {
+            let rc = RayCast::new(scene.geometry(), &mesh, &bvh_data.0, &bvh_data.1, NEAR_FIELD_RAYS, 1)?;
+            hemicube = Hemicube::new(scene.geometry(), &mesh, resolution)?
+                .with_points(points)?
+                .with_near_field(rc, near_field);
             &hemicube
         }
         Method::RayCast { samples, seed } => {
-            bvh_data = timed(obs, &mut timings, Phase::Bvh, None, || {
-                let (tris, face) = scene_triangles(scene);
-                (Bvh::build(&tris), face)
-            });
             raycast = RayCast::new(scene.geometry(), &mesh, &bvh_data.0, &bvh_data.1, samples, seed)?;
             &raycast
         }
@@ -205,7 +220,7 @@ pub fn solve(scene: &Scene, config: &Config, obs: &dyn Observer) -> Result<Outco
         obs,
         &mut timings,
         Phase::Solve,
-        Some(config.stop.max_iterations as u64),
+        config.stop.max_iterations.map(|m| m as u64),
         || -> Result<_> {
             let mut solver = make_solver(config.solver, &system, transport)?;
             let history = run(solver.as_mut(), config.stop, |p| obs.step(p));
@@ -234,6 +249,7 @@ pub fn solve(scene: &Scene, config: &Config, obs: &dyn Observer) -> Result<Outco
         history,
         matrix_stored: matrix.is_some(),
         timings,
+        matrix,
     })
 }
 

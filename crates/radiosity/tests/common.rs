@@ -99,12 +99,36 @@ pub fn closed_cube(s: f64, reflectance: Rgb, radiance: Rgb) -> Scene {
         q
     };
     let walls: Vec<([Vec3; 4], Rgb, Rgb)> = [
-        ([v(0., 0., 0.), v(0., 1., 0.), v(1., 1., 0.), v(1., 0., 0.)], reflectance, radiance), // z=0
-        ([v(0., 0., 1.), v(1., 0., 1.), v(1., 1., 1.), v(0., 1., 1.)], reflectance, radiance), // z=1
-        ([v(0., 0., 0.), v(1., 0., 0.), v(1., 0., 1.), v(0., 0., 1.)], reflectance, radiance), // y=0
-        ([v(0., 1., 0.), v(0., 1., 1.), v(1., 1., 1.), v(1., 1., 0.)], reflectance, radiance), // y=1
-        ([v(0., 0., 0.), v(0., 0., 1.), v(0., 1., 1.), v(0., 1., 0.)], reflectance, radiance), // x=0
-        ([v(1., 0., 0.), v(1., 1., 0.), v(1., 1., 1.), v(1., 0., 1.)], reflectance, radiance), // x=1
+        (
+            [v(0., 0., 0.), v(0., 1., 0.), v(1., 1., 0.), v(1., 0., 0.)],
+            reflectance,
+            radiance,
+        ), // z=0
+        (
+            [v(0., 0., 1.), v(1., 0., 1.), v(1., 1., 1.), v(0., 1., 1.)],
+            reflectance,
+            radiance,
+        ), // z=1
+        (
+            [v(0., 0., 0.), v(1., 0., 0.), v(1., 0., 1.), v(0., 0., 1.)],
+            reflectance,
+            radiance,
+        ), // y=0
+        (
+            [v(0., 1., 0.), v(0., 1., 1.), v(1., 1., 1.), v(1., 1., 0.)],
+            reflectance,
+            radiance,
+        ), // y=1
+        (
+            [v(0., 0., 0.), v(0., 0., 1.), v(0., 1., 1.), v(0., 1., 0.)],
+            reflectance,
+            radiance,
+        ), // x=0
+        (
+            [v(1., 0., 0.), v(1., 1., 0.), v(1., 1., 1.), v(1., 0., 1.)],
+            reflectance,
+            radiance,
+        ), // x=1
     ]
     .into_iter()
     .map(|(q, r, e)| (rev(q), r, e))
@@ -130,4 +154,45 @@ pub fn face_to_face(mesh: &Mesh, rows: impl Fn(usize) -> Vec<f32>, a: u32, b: u3
 /// A uniform mesh with elements of at most `h` metres.
 pub fn mesh(scene: &Scene, h: f64) -> Mesh {
     Mesh::build(scene.geometry(), MeshSettings::MaxElementSize(h)).unwrap()
+}
+
+/// The mesh, system and stored form factor matrix that `pipeline::solve` builds for
+/// `scene` with these mesh settings and form factor method (no solver step is taken).
+pub fn pipeline_matrix(
+    scene: &Scene,
+    mesh: MeshSettings,
+    method: radiosity::formfactor::Method,
+) -> (
+    Mesh,
+    radiosity::solve::System,
+    radiosity::formfactor::FormFactorMatrix,
+) {
+    use radiosity::pipeline::{solve, Config, Silent};
+    let config = Config {
+        mesh,
+        form_factors: method,
+        // Any start is below this tolerance: the solver takes no step.
+        stop: radiosity::solve::StopCriteria::new(1e300, Some(1)).unwrap(),
+        memory_budget: u64::MAX,
+        ..Config::default()
+    };
+    let out = solve(scene, &config, &Silent).expect("valid test configuration");
+    assert!(out.history.is_empty());
+    let f = out.matrix.expect("the matrix fits an unlimited budget");
+    (out.mesh, out.system, f)
+}
+
+/// Area-weighted relative L2 difference over all three channels:
+/// `sqrt(Σ A_i |x_i − r_i|²) / sqrt(Σ A_i |r_i|²)`.
+pub fn rel_l2(area: &[f64], x: &[Rgb], reference: &[Rgb]) -> f64 {
+    assert_eq!(x.len(), reference.len());
+    assert_eq!(x.len(), area.len());
+    let (mut num, mut den) = (0.0, 0.0);
+    for ((a, xi), ri) in area.iter().zip(x).zip(reference) {
+        for c in 0..3 {
+            num += a * (xi.0[c] - ri.0[c]).powi(2);
+            den += a * ri.0[c].powi(2);
+        }
+    }
+    (num / den).sqrt()
 }

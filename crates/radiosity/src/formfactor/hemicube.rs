@@ -15,8 +15,22 @@
 //! that energy is absorbed by the back side or leaves the scene, and the row sum
 //! `Σ_j F_ij` falls below 1 by exactly that amount.
 //!
+//! **Near field.** A hemicube measures from one point, the element's centroid; for
+//! elements close to each other (across a corner, a block standing on a floor) the factor
+//! varies strongly over the element and the point estimate is biased, which shows up as
+//! a reciprocity error and an energy imbalance that finer hemicubes do not remove. With
+//! [`Hemicube::with_near_field`], pairs whose centroids are closer than `k` times the sum
+//! of the elements' radii are instead integrated over both areas by
+//! [`RayCast::factor_at`](super::raycast::RayCast::factor_at) (exact kernel, visibility
+//! rays). Far pairs keep the hemicube
+//! value. A near pair is evaluated at the very points where the row's hemicubes stand,
+//! with the exact kernel instead of pixels, so each row stays a consistent partition of
+//! the hemisphere; the row keeps the hemicube's total (the exact delta form factors of
+//! every front face it saw, so 1 in a closed scene), and the far elements share what the
+//! near ones leave (their pixel estimates are scaled by one factor per row, close to 1).
+//!
 //! Parameters: `resolution` — pixels across the top face (even, 2..=4096; typical
-//! 64–256; the cost per row grows as resolution²).
+//! 64–256; the cost per row grows as resolution²); near-field factor `k` (typical 3).
 
 use super::analytic::point_to_polygon;
 use super::FormFactor;
@@ -34,6 +48,76 @@ pub struct Hemicube<'a> {
     top: Vec<f64>,
     side: Vec<f64>,
     near: f64,
+    near_field: Option<NearField<'a>>,
+    points: usize,
+    gauss: Vec<(f64, f64)>,
+}
+
+struct NearField<'a> {
+    raycast: super::raycast::RayCast<'a>,
+    /// CSR lists: the near elements of element i are `list[start[i]..start[i + 1]]`.
+    start: Vec<u32>,
+    list: Vec<u32>,
+}
+
+/// For every element, the elements on other faces whose centroid lies within
+/// `k (r_i + r_j)` of its own (r: largest centroid-to-vertex distance), found with a
+/// uniform grid over the centroids.
+fn near_pairs(mesh: &Mesh, k: f64) -> (Vec<u32>, Vec<u32>) {
+    let n = mesh.len();
+    let radius: Vec<f64> = (0..n)
+        .map(|e| {
+            let (p, m) = mesh.element_points(ElementId(e as u32));
+            let c = mesh.element_centroid[e];
+            p[..m].iter().map(|q| q.distance(c)).fold(0.0, f64::max)
+        })
+        .collect();
+    let r_max = radius.iter().copied().fold(0.0, f64::max);
+    let mut sorted = radius.clone();
+    sorted.sort_by(|a, b| a.total_cmp(b));
+    let r_med = sorted.get(n / 2).copied().unwrap_or(r_max).max(1e-12);
+    let cell = 2.0 * k * r_med;
+    let key = |p: Vec3| {
+        (
+            (p.x / cell).floor() as i64,
+            (p.y / cell).floor() as i64,
+            (p.z / cell).floor() as i64,
+        )
+    };
+    let mut grid: std::collections::HashMap<(i64, i64, i64), Vec<u32>> = Default::default();
+    for e in 0..n {
+        grid.entry(key(mesh.element_centroid[e])).or_default().push(e as u32);
+    }
+    let mut start = Vec::with_capacity(n + 1);
+    let mut list = Vec::new();
+    start.push(0);
+    for i in 0..n {
+        let c = mesh.element_centroid[i];
+        let reach = k * (radius[i] + r_max);
+        let span = (reach / cell).ceil() as i64;
+        let (kx, ky, kz) = key(c);
+        let first = list.len();
+        for dx in -span..=span {
+            for dy in -span..=span {
+                for dz in -span..=span {
+                    if let Some(cands) = grid.get(&(kx + dx, ky + dy, kz + dz)) {
+                        for &j in cands {
+                            let j_ = j as usize;
+                            if j_ != i
+                                && mesh.element_face[j_] != mesh.element_face[i]
+                                && c.distance(mesh.element_centroid[j_]) < k * (radius[i] + radius[j_])
+                            {
+                                list.push(j);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        list[first..].sort_unstable();
+        start.push(list.len() as u32);
+    }
+    (start, list)
 }
 
 /// Exact delta form factors of a hemicube of the given resolution: the top face
@@ -92,6 +176,7 @@ fn to_view(view: usize, p: Vec3) -> Vec3 {
     }
 }
 /// Inverse of [`to_view`].
+#[cfg(test)]
 #[inline]
 fn from_view(view: usize, q: Vec3) -> Vec3 {
     match view {
@@ -120,7 +205,45 @@ impl<'a> Hemicube<'a> {
             top,
             side,
             near: 1e-9 * geometry.bounds().diagonal().max(1e-300),
+            near_field: None,
+            points: 1,
+            gauss: vec![(0.5, 1.0)],
         })
+    }
+
+    /// Place `m × m` hemicubes per element at Gauss–Legendre points of its area (weighted
+    /// by the rule) instead of one at the centroid: the integral over the receiving
+    /// element becomes high order instead of the centroid rule, whose O(h²) bias otherwise
+    /// shows in reciprocity and in the energy balance. `m` is 1..=8.
+    pub fn with_points(mut self, m: usize) -> Result<Self> {
+        if !(1..=8).contains(&m) {
+            return Err(Error::new(
+                ErrorKind::InvalidConfig,
+                format!("hemicubes per element axis must be 1 to 8, got {m}"),
+            ));
+        }
+        self.points = m;
+        self.gauss = crate::geometry::quadrature::gauss_legendre(m);
+        Ok(self)
+    }
+
+    /// Integrate near pairs (centroids closer than `k (r_i + r_j)`) with `raycast`
+    /// instead of the hemicube; see the module documentation. `k ≤ 0` turns it off.
+    pub fn with_near_field(mut self, raycast: super::raycast::RayCast<'a>, k: f64) -> Self {
+        if k > 0.0 {
+            let (start, list) = near_pairs(self.mesh, k);
+            self.near_field = Some(NearField {
+                raycast,
+                start,
+                list,
+            });
+        }
+        self
+    }
+
+    /// Number of element pairs (ordered) integrated in the near field.
+    pub fn near_pair_count(&self) -> usize {
+        self.near_field.as_ref().map_or(0, |nf| nf.list.len())
     }
     /// Pixels across the top face.
     pub fn resolution(&self) -> usize {
@@ -130,24 +253,91 @@ impl<'a> Hemicube<'a> {
 
 const NONE: u32 = u32::MAX;
 
+/// The hemicube's rotation about the normal for element `e`, sample `k`: a fixed,
+/// well-mixed function of (e, k), so that the pixel grids of neighbouring receivers are
+/// not aligned with each other and with the scene's edges. Aligned grids make the aliasing
+/// of every receiver err the same way, a bias that does not average out (Cohen &
+/// Greenberg suggest random rotations for this reason).
+fn rotation(e: u64, k: u64) -> f64 {
+    let mut z = e.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ k.wrapping_mul(0xD1B5_4A32_D192_ED03);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^= z >> 31;
+    (z >> 11) as f64 * (std::f64::consts::TAU / (1u64 << 53) as f64)
+}
+const BACK: u32 = 0x8000_0000;
+
 impl FormFactor for Hemicube<'_> {
     fn row(&self, i: ElementId, out: &mut [f32]) {
         out.fill(0.0);
+        let m = self.points;
+        let points: Vec<(Vec3, f64)> = (0..m * m)
+            .map(|k| {
+                if m == 1 {
+                    (self.mesh.element_centroid[i.index()], 1.0)
+                } else {
+                    self.mesh
+                        .element_gauss_point(i.index(), self.gauss[k % m], self.gauss[k / m])
+                }
+            })
+            .collect();
+        for (k, &(c, w)) in points.iter().enumerate() {
+            self.accumulate(i, c, w, rotation(i.index() as u64, k as u64), out);
+        }
+        if let Some(nf) = &self.near_field {
+            let ii = i.index();
+            let near = &nf.list[nf.start[ii] as usize..nf.start[ii + 1] as usize];
+            if near.is_empty() {
+                return;
+            }
+            let total: f64 = out.iter().map(|&x| x as f64).sum();
+            let near_pixels: f64 = near.iter().map(|&j| out[j as usize] as f64).sum();
+            let mut near_exact = 0.0;
+            for &j in near {
+                let f = nf.raycast.factor_at(ii, j as usize, &points);
+                out[j as usize] = f as f32;
+                near_exact += f;
+            }
+            // The hemicube's total (exact delta form factors over the front faces it saw)
+            // stays the row's total: the far elements share what the near ones leave.
+            let far = total - near_pixels;
+            if far > 1e-12 && total > near_exact {
+                let scale = ((total - near_exact) / far) as f32;
+                let mut k = 0;
+                for (j, x) in out.iter_mut().enumerate() {
+                    if k < near.len() && near[k] as usize == j {
+                        k += 1;
+                    } else {
+                        *x *= scale;
+                    }
+                }
+            }
+        }
+    }
+}
+
+impl Hemicube<'_> {
+    /// Add `weight` × the form factors seen by a hemicube at point `c` of element i.
+    fn accumulate(&self, i: ElementId, c: Vec3, weight: f64, angle: f64, out: &mut [f32]) {
         let n = self.resolution;
         let h = n / 2;
-        let c = self.mesh.element_centroid[i.index()];
         let nrm = self.mesh.element_normal[i.index()];
         let own = self.mesh.element_face[i.index()];
-        let (u, v) = basis(nrm);
+        let (u0, v0) = basis(nrm);
+        let (sin, cos) = angle.sin_cos();
+        let (u, v) = (u0 * cos + v0 * sin, v0 * cos - u0 * sin);
         let d = 2.0 / n as f64;
         let vps = [
             Viewport { width: n, height: n, x0: -1.0, y0: -1.0, dx: d, dy: d },
             Viewport { width: n, height: h, x0: -1.0, y0: 0.0, dx: d, dy: d },
         ];
-        // Item buffers: (w = 1/depth, face | back-face flag in the top bit).
-        let mut bufs: Vec<Vec<(f64, u32)>> = (0..5)
+        // Item buffers: (w = 1/depth, index into `maps` | back-face flag in the top bit).
+        let mut bufs: Vec<Vec<(f32, u32)>> = (0..5)
             .map(|k| vec![(0.0, NONE); if k == 0 { n * n } else { n * h }])
             .collect();
+        // Per (face, view) seen from the front: the map from view coordinates to the
+        // face's in-plane coordinates, h = (A · (sa, sb, 1)) / w + h0.
+        let mut maps: Vec<(u32, [Vec3; 2], [f64; 2])> = Vec::new();
         let mut frame = Vec::with_capacity(8);
         let mut clipped = Vec::with_capacity(8);
         let mut view = Vec::with_capacity(8);
@@ -173,8 +363,11 @@ impl FormFactor for Hemicube<'_> {
             }
             let p0 = self.geometry.positions[face.indices()[0] as usize];
             let front = face.normal.dot(c - p0) > 0.0;
-            let tag = if front { fi as u32 } else { fi as u32 | 0x8000_0000 };
-            let bias = if front { 1.0 } else { 1.0 - 1e-7 };
+            let (origin, au, av) = self.mesh.face_frame(FaceId(fi as u32));
+            let au_f = Vec3::new(au.dot(u), au.dot(v), au.dot(nrm));
+            let av_f = Vec3::new(av.dot(u), av.dot(v), av.dot(nrm));
+            let h0 = [(c - origin).dot(au), (c - origin).dot(av)];
+            let bias = if front { 1.0 } else { 1.0 - 1e-6 };
             for (k, buf) in bufs.iter_mut().enumerate() {
                 view.clear();
                 view.extend(clipped.iter().map(|&p| to_view(k, p)));
@@ -182,10 +375,16 @@ impl FormFactor for Hemicube<'_> {
                 if near.len() < 3 {
                     continue;
                 }
+                let tag = if front {
+                    maps.push((fi as u32, [to_view(k, au_f), to_view(k, av_f)], h0));
+                    (maps.len() - 1) as u32
+                } else {
+                    BACK
+                };
                 let vp = &vps[(k > 0) as usize];
                 rasterize_convex(&near, vp, |x, y, w| {
                     let cell = &mut buf[y * vp.width + x];
-                    let w = w * bias;
+                    let w = (w * bias) as f32;
                     if w > cell.0 {
                         *cell = (w, tag);
                     }
@@ -196,16 +395,18 @@ impl FormFactor for Hemicube<'_> {
             let vp = &vps[(k > 0) as usize];
             let dff = if k == 0 { &self.top } else { &self.side };
             for (pix, &(w, tag)) in buf.iter().enumerate() {
-                if tag & 0x8000_0000 != 0 {
+                if tag & BACK != 0 {
                     continue; // nothing, or the back of a face
                 }
                 let (x, y) = (pix % vp.width, pix / vp.width);
                 let sa = vp.x0 + (x as f64 + 0.5) * vp.dx;
                 let sb = vp.y0 + (y as f64 + 0.5) * vp.dy;
-                let f = from_view(k, Vec3::new(sa / w, sb / w, 1.0 / w));
-                let world = c + u * f.x + v * f.y + nrm * f.z;
-                let loc = self.mesh.locate(FaceId(tag), world);
-                out[loc.element.index()] += dff[pix] as f32;
+                let (face, [a, b], h0) = &maps[tag as usize];
+                let iw = 1.0 / w as f64;
+                let hx = (a.x * sa + a.y * sb + a.z) * iw + h0[0];
+                let hy = (b.x * sa + b.y * sb + b.z) * iw + h0[1];
+                out[self.mesh.element_at_2d(FaceId(*face), [hx, hy]).index()] +=
+                    (weight * dff[pix]) as f32;
             }
         }
     }

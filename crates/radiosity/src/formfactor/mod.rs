@@ -26,10 +26,17 @@ pub trait FormFactor: Sync {
 /// Which method computes form factors, with its parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Method {
-    /// Hemicube item buffers; `resolution` pixels across the top face (even; default 128).
+    /// Hemicube item buffers; `resolution` pixels across the top face (even; default
+    /// 64); `points × points` hemicubes per element at Gauss points (default 2); pairs
+    /// closer than `near_field` × the sum of their radii integrated by ray casting
+    /// instead (default 3; 0 = pure hemicube).
     Hemicube {
         /// Pixels across the top face.
         resolution: usize,
+        /// Hemicubes per element along each axis (1 = one at the centroid).
+        points: usize,
+        /// Near-field distance factor k (0 turns it off).
+        near_field: f64,
     },
     /// Ray casting; `samples` stratified sample pairs per element pair (default 16), seed
     /// for the sample jitter (default 1).

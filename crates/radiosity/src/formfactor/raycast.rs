@@ -38,36 +38,6 @@ pub struct RayCast<'a> {
     gauss: Vec<(f64, f64)>,
 }
 
-/// Gauss–Legendre nodes and weights of order m on [0, 1] (weights sum to 1), by Newton's
-/// method on the Legendre polynomial P_m.
-pub fn gauss_legendre(m: usize) -> Vec<(f64, f64)> {
-    let mut out = Vec::with_capacity(m);
-    for i in 0..m {
-        let mut x = (std::f64::consts::PI * (i as f64 + 0.75) / (m as f64 + 0.5)).cos();
-        let mut dp = 1.0;
-        for _ in 0..100 {
-            let (mut p0, mut p1) = (1.0, x);
-            for k in 2..=m {
-                let p2 = ((2 * k - 1) as f64 * x * p1 - (k - 1) as f64 * p0) / k as f64;
-                p0 = p1;
-                p1 = p2;
-            }
-            let pm = if m == 0 { 1.0 } else if m == 1 { x } else { p1 };
-            let pm1 = if m == 1 { 1.0 } else { p0 };
-            dp = m as f64 * (x * pm - pm1) / (x * x - 1.0);
-            let dx = pm / dp;
-            x -= dx;
-            if dx.abs() < 1e-15 {
-                break;
-            }
-        }
-        let w = 2.0 / ((1.0 - x * x) * dp * dp);
-        out.push((0.5 * (1.0 - x), 0.5 * w));
-    }
-    out.sort_by(|a, b| a.0.total_cmp(&b.0));
-    out
-}
-
 /// SplitMix64: a small, fast, well-mixed generator; enough for jitter.
 struct SplitMix(u64);
 impl SplitMix {
@@ -111,31 +81,14 @@ impl<'a> RayCast<'a> {
             samples,
             strata,
             seed,
-            gauss: gauss_legendre(strata),
+            gauss: crate::geometry::quadrature::gauss_legendre(strata),
         })
     }
 
     /// Gauss point k of element e and its weight (weights of an element sum to 1).
     fn gauss_point(&self, e: usize, k: usize) -> (Vec3, f64) {
-        let (p, _) = self.mesh.element_points(ElementId(e as u32));
         let m = self.strata;
-        let ((u, wu), (v, wv)) = (self.gauss[k % m], self.gauss[k / m]);
-        match self.mesh.element_kind[e] {
-            ElementKind::Triangle => {
-                // Collapsed square: x = p0 + u (p1 − p0) + u v (p2 − p1), dA ∝ u.
-                (p[0] + (p[1] - p[0]) * u + (p[2] - p[1]) * (u * v), wu * wv * 2.0 * u)
-            }
-            ElementKind::Quad => {
-                let x = p[0] * ((1.0 - u) * (1.0 - v))
-                    + p[1] * (u * (1.0 - v))
-                    + p[2] * (u * v)
-                    + p[3] * ((1.0 - u) * v);
-                let du = (p[1] - p[0]) * (1.0 - v) + (p[2] - p[3]) * v;
-                let dv = (p[3] - p[0]) * (1.0 - u) + (p[2] - p[1]) * u;
-                let jac = du.cross(dv).length() / self.mesh.element_area[e];
-                (x, wu * wv * jac)
-            }
-        }
+        self.mesh.element_gauss_point(e, self.gauss[k % m], self.gauss[k / m])
     }
 
     /// A point on element e from unit-square coordinates (uniform in area).
@@ -154,15 +107,24 @@ impl<'a> RayCast<'a> {
         }
     }
 
-    /// Jittered stratified sample k of m² in the unit square.
-    fn stratum(&self, k: usize, rng: &mut SplitMix) -> (f64, f64) {
-        let m = self.strata;
+    /// Jittered stratified sample k of m² in the unit square (k < m² stratified, beyond
+    /// that uniform).
+    fn stratum(m: usize, k: usize, rng: &mut SplitMix) -> (f64, f64) {
+        if k >= m * m {
+            return (rng.next_f64(), rng.next_f64());
+        }
         let (i, j) = (k % m, k / m);
         ((i as f64 + rng.next_f64()) / m as f64, (j as f64 + rng.next_f64()) / m as f64)
     }
 
-    /// `F_ab` for a < b, estimated from points on a.
+    /// `F_ab` estimated from points on a (any a, b).
     fn pair(&self, a: usize, b: usize) -> f64 {
+        self.pair_at(a, b, self.samples, |k| self.gauss_point(a, k))
+    }
+
+    /// `F_ab ≈ Σ_k w_k F(x_k → b) V(x_k, y_k)` over `count` weighted points `point(k)` of
+    /// element a, with y_k stratified on b.
+    fn pair_at(&self, a: usize, b: usize, count: usize, point: impl Fn(usize) -> (Vec3, f64)) -> f64 {
         let m = self.mesh;
         let (fa, fb) = (m.element_face[a], m.element_face[b]);
         if fa == fb {
@@ -180,7 +142,8 @@ impl<'a> RayCast<'a> {
         let mut rng = SplitMix(
             self.seed ^ (a as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ (b as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F),
         );
-        let s = self.samples;
+        let s = count.max(1);
+        let my = ((s as f64).sqrt().floor() as usize).max(1);
         // y samples use the strata in a shuffled order so x_k and y_k are not correlated.
         let offset = (rng.next_u64() % s as u64) as usize;
         let mut clipped = Vec::with_capacity(8);
@@ -189,8 +152,11 @@ impl<'a> RayCast<'a> {
             let f = self.tri_face[t as usize];
             f == fa.0 || f == fb.0
         };
-        for k in 0..s {
-            let (x, w) = self.gauss_point(a, k);
+        for k in 0..count {
+            let (x, w) = point(k);
+            if (x - pb[0]).dot(nb) <= 0.0 {
+                continue; // x sees only the back of b (b's front faces away from it)
+            }
             clip_to_halfspace(&pb[..kb], x, na, &mut clipped);
             if clipped.len() < 3 {
                 continue;
@@ -199,7 +165,7 @@ impl<'a> RayCast<'a> {
             if f <= 0.0 {
                 continue;
             }
-            let (u2, v2) = self.stratum((k * 7 + offset) % s, &mut rng);
+            let (u2, v2) = Self::stratum(my, (k * 7 + offset) % s, &mut rng);
             let y = self.point_on(b, u2, v2);
             let ray = Ray {
                 origin: x,
@@ -213,36 +179,38 @@ impl<'a> RayCast<'a> {
     }
 }
 
+impl RayCast<'_> {
+    /// `F_ij` integrated over given weighted points of element i (weights summing to 1),
+    /// with the exact kernel at each point and one visibility ray per point. Not
+    /// symmetrised: a caller that measures the rest of i's row at the same points keeps
+    /// the row consistent.
+    pub fn factor_at(&self, i: usize, j: usize, points: &[(Vec3, f64)]) -> f64 {
+        if i == j {
+            0.0
+        } else {
+            self.pair_at(i, j, points.len(), |k| points[k])
+        }
+    }
+
+    /// `F_ij` for one pair: estimated once per unordered pair (from the lower-numbered
+    /// element), so `A_i F_ij = A_j F_ji` exactly.
+    pub fn factor(&self, i: usize, j: usize) -> f64 {
+        let area = &self.mesh.element_area;
+        if i == j {
+            0.0
+        } else if i < j {
+            self.pair(i, j)
+        } else {
+            self.pair(j, i) * area[j] / area[i]
+        }
+    }
+}
+
 impl FormFactor for RayCast<'_> {
     fn row(&self, i: ElementId, out: &mut [f32]) {
-        let i = i.index();
-        let area = &self.mesh.element_area;
         for (j, o) in out.iter_mut().enumerate() {
-            *o = if j == i {
-                0.0
-            } else if i < j {
-                self.pair(i, j) as f32
-            } else {
-                (self.pair(j, i) * area[j] / area[i]) as f32
-            };
+            *o = self.factor(i.index(), j) as f32;
         }
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::gauss_legendre;
-
-    #[test]
-    fn gauss_legendre_integrates_polynomials_exactly() {
-        for m in 1..=12 {
-            let g = gauss_legendre(m);
-            let wsum: f64 = g.iter().map(|p| p.1).sum();
-            assert!((wsum - 1.0).abs() < 1e-13, "m = {m}");
-            // Exact up to degree 2m − 1 on [0, 1]: ∫ x^d = 1/(d+1).
-            let d = 2 * m - 1;
-            let q: f64 = g.iter().map(|&(x, w)| w * x.powi(d as i32)).sum();
-            assert!((q - 1.0 / (d as f64 + 1.0)).abs() < 1e-12, "m = {m}: {q}");
-        }
-    }
-}

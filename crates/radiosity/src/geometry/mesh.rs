@@ -58,6 +58,8 @@ pub struct FaceGrid {
     e: [f64; 2],
     f: [f64; 2],
     g: [f64; 2],
+    /// The quad is a parallelogram (g ≈ 0): its bilinear map is affine.
+    affine: bool,
 }
 
 /// A subdivided scene: mesh vertices and elements, in metres.
@@ -396,7 +398,10 @@ impl Mesh {
                 let (p1, p2, p3) = (to2(p[1]), to2(p[2]), to2(p[3]));
                 (p1, p3, [-p1[0] + p2[0] - p3[0], -p1[1] + p2[1] - p3[1]])
             };
+            let scale2 = cross2(e, f).abs();
+            let affine = face.is_triangle() || cross2(g, f).abs() <= 1e-14 * scale2 && cross2(e, g).abs() <= 1e-14 * scale2;
             m.face_grids.push(FaceGrid {
+                affine,
                 first_element,
                 nu,
                 nv,
@@ -456,6 +461,30 @@ impl Mesh {
         (p, k)
     }
 
+    /// A quadrature point of element e from Gauss–Legendre nodes `(u, wu)`, `(v, wv)` on
+    /// [0, 1] (see [`quadrature::gauss_legendre`](super::quadrature::gauss_legendre)): the
+    /// point and its weight, such that the weights of a tensor rule sum to 1 over the
+    /// element (area-weighted: a triangle uses the collapsed square, a quad its bilinear
+    /// map's Jacobian).
+    pub fn element_gauss_point(&self, e: usize, (u, wu): (f64, f64), (v, wv): (f64, f64)) -> (Vec3, f64) {
+        let (p, _) = self.element_points(ElementId(e as u32));
+        match self.element_kind[e] {
+            ElementKind::Triangle => {
+                // x = p0 + u (p1 − p0) + u v (p2 − p1), dA ∝ u.
+                (p[0] + (p[1] - p[0]) * u + (p[2] - p[1]) * (u * v), wu * wv * 2.0 * u)
+            }
+            ElementKind::Quad => {
+                let x = p[0] * ((1.0 - u) * (1.0 - v))
+                    + p[1] * (u * (1.0 - v))
+                    + p[2] * (u * v)
+                    + p[3] * ((1.0 - u) * v);
+                let du = (p[1] - p[0]) * (1.0 - v) + (p[2] - p[3]) * v;
+                let dv = (p[3] - p[0]) * (1.0 - u) + (p[2] - p[1]) * u;
+                (x, wu * wv * du.cross(dv).length() / self.element_area[e])
+            }
+        }
+    }
+
     /// The range of element ids that subdivide a face.
     pub fn face_elements(&self, f: FaceId) -> std::ops::Range<usize> {
         let g = &self.face_grids[f.index()];
@@ -469,7 +498,21 @@ impl Mesh {
     pub fn face_coords(&self, f: FaceId, point: Vec3) -> (f64, f64) {
         let g = &self.face_grids[f.index()];
         let d = point - g.origin;
-        let h = [d.dot(g.axis_u), d.dot(g.axis_v)];
+        self.face_coords_2d(f, [d.dot(g.axis_u), d.dot(g.axis_v)])
+    }
+
+    /// The frame of a face's planar parameterisation: origin (vertex 0) and two unit axes
+    /// in its plane; `h = [(p − origin)·u, (p − origin)·v]` are the coordinates that
+    /// [`Mesh::face_coords_2d`] and [`Mesh::element_at_2d`] take.
+    pub fn face_frame(&self, f: FaceId) -> (Vec3, Vec3, Vec3) {
+        let g = &self.face_grids[f.index()];
+        (g.origin, g.axis_u, g.axis_v)
+    }
+
+    /// [`Mesh::face_coords`] from in-plane coordinates (see [`Mesh::face_frame`]).
+    #[inline]
+    pub fn face_coords_2d(&self, f: FaceId, h: [f64; 2]) -> (f64, f64) {
+        let g = &self.face_grids[f.index()];
         if g.triangle {
             let det = cross2(g.e, g.f);
             let s = cross2(h, g.f) / det;
@@ -481,6 +524,11 @@ impl Mesh {
             } else {
                 (s, t)
             }
+        } else if g.affine {
+            let det = cross2(g.e, g.f);
+            let s = cross2(h, g.f) / det;
+            let t = cross2(g.e, h) / det;
+            (s.clamp(0.0, 1.0), t.clamp(0.0, 1.0))
         } else {
             let (e, f, gg) = (g.e, g.f, g.g);
             let k2 = cross2(gg, f);
@@ -489,9 +537,12 @@ impl Mesh {
             let t = if k2.abs() <= 1e-12 * k1.abs() {
                 -k0 / k1
             } else {
+                // The root in [0, 1] of k2 t² + k1 t + k0 (the other lies outside a convex
+                // quad); the stable form avoids cancellation.
                 let disc = (k1 * k1 - 4.0 * k2 * k0).max(0.0).sqrt();
-                let t1 = (-k1 + disc) / (2.0 * k2);
-                let t2 = (-k1 - disc) / (2.0 * k2);
+                let q = -0.5 * (k1 + disc.copysign(k1));
+                let t1 = q / k2;
+                let t2 = k0 / q;
                 let dist = |t: f64| (t.clamp(0.0, 1.0) - t).abs();
                 if dist(t1) <= dist(t2) {
                     t1
@@ -512,6 +563,37 @@ impl Mesh {
         }
     }
 
+    /// The element containing a point of face `f` (clamped to the face).
+    #[inline]
+    pub fn element_at(&self, f: FaceId, point: Vec3) -> ElementId {
+        let g = &self.face_grids[f.index()];
+        let d = point - g.origin;
+        self.element_at_2d(f, [d.dot(g.axis_u), d.dot(g.axis_v)])
+    }
+
+    /// [`Mesh::element_at`] from in-plane coordinates (see [`Mesh::face_frame`]).
+    #[inline]
+    pub fn element_at_2d(&self, f: FaceId, h: [f64; 2]) -> ElementId {
+        let g = &self.face_grids[f.index()];
+        let (s, t) = self.face_coords_2d(f, h);
+        // s, t ≥ 0, so truncation is floor.
+        if g.triangle {
+            let n = g.nu as usize;
+            let (x, y) = (s * n as f64, t * n as f64);
+            let j = (y as usize).min(n - 1);
+            let i = (x as usize).min(n - 1 - j);
+            let (fx, fy) = (x - i as f64, y - j as f64);
+            let base = g.first_element as usize + 2 * n * j - j * j;
+            let down = fx + fy > 1.0 && i + 1 < n - j;
+            ElementId((base + 2 * i + down as usize) as u32)
+        } else {
+            let (nu, nv) = (g.nu as usize, g.nv as usize);
+            let i = ((s * nu as f64) as usize).min(nu - 1);
+            let j = ((t * nv as f64) as usize).min(nv - 1);
+            ElementId(g.first_element + (j * nu + i) as u32)
+        }
+    }
+
     /// The element containing a point of face `f`, and the weights that interpolate
     /// vertex values there.
     pub fn locate(&self, f: FaceId, point: Vec3) -> Location {
@@ -520,8 +602,8 @@ impl Mesh {
         if g.triangle {
             let n = g.nu as usize;
             let (x, y) = (s * n as f64, t * n as f64);
-            let j = (y.floor() as usize).min(n - 1);
-            let i = (x.floor() as usize).min(n - 1 - j);
+            let j = (y as usize).min(n - 1);
+            let i = (x as usize).min(n - 1 - j);
             let (fx, fy) = (x - i as f64, y - j as f64);
             let row = |j: usize| j * (n + 1) - j * (j.saturating_sub(1)) / 2;
             let base = g.first_element as usize + 2 * n * j - j * j;
@@ -559,8 +641,8 @@ impl Mesh {
         } else {
             let (nu, nv) = (g.nu as usize, g.nv as usize);
             let (x, y) = (s * nu as f64, t * nv as f64);
-            let i = (x.floor() as usize).min(nu - 1);
-            let j = (y.floor() as usize).min(nv - 1);
+            let i = (x as usize).min(nu - 1);
+            let j = (y as usize).min(nv - 1);
             let (fx, fy) = (x - i as f64, y - j as f64);
             let at = |i: usize, j: usize| g.vertices[j * (nu + 1) + i];
             Location {

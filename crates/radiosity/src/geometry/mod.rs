@@ -13,6 +13,7 @@
 
 pub mod mesh;
 pub mod polygon;
+pub mod quadrature;
 
 pub use mesh::{ElementKind, Mesh, MeshSettings};
 

@@ -166,6 +166,11 @@ pub trait Solver {
     fn solution(&self) -> Solution;
     /// The residual of the current state (fraction of emitted power).
     fn residual(&self) -> f64;
+    /// Step limit when none is given: 10 000 for the gathering solvers (sweeps or
+    /// bounces), 1000 shots per element for progressive refinement.
+    fn default_max_steps(&self) -> usize {
+        10_000
+    }
 }
 
 /// Which solver.
@@ -202,13 +207,14 @@ impl SolverKind {
 pub struct StopCriteria {
     /// Stop when the residual falls below this fraction of emitted power (default 1e-4).
     pub tolerance: f64,
-    /// Stop after this many steps at most (sweeps, bounces or shots).
-    pub max_iterations: usize,
+    /// Stop after this many steps at most (sweeps, bounces or shots); `None` for the
+    /// solver's default ([`Solver::default_max_steps`]).
+    pub max_iterations: Option<usize>,
 }
 
 impl StopCriteria {
     /// Checked criteria.
-    pub fn new(tolerance: f64, max_iterations: usize) -> Result<StopCriteria> {
+    pub fn new(tolerance: f64, max_iterations: Option<usize>) -> Result<StopCriteria> {
         if !(tolerance.is_finite() && tolerance > 0.0) {
             return Err(Error::new(
                 ErrorKind::InvalidConfig,
@@ -265,7 +271,8 @@ pub fn run(
     if solver.residual() < stop.tolerance {
         return history;
     }
-    for _ in 0..stop.max_iterations {
+    let limit = stop.max_iterations.unwrap_or_else(|| solver.default_max_steps());
+    for _ in 0..limit {
         let p = solver.step();
         on_step(&p);
         history.push(p);

@@ -2,11 +2,16 @@
 //! shooting.
 //!
 //! Each step, the element i with the largest unshot power `A_i Δb_i` (summed over the
-//! channels) shoots it: every element j receives irradiance
-//! `ΔH_j = F_ij (A_i / A_j) Δb_i` (reciprocity turns i's row into the column it needs),
-//! and its radiosity and unshot radiosity grow by `ρ_j ΔH_j`. Only row i of F is needed,
-//! so rows can be computed as they are shot and F never stored. The energy each shot
-//! distributes is exactly what its row sum lets through.
+//! channels) shoots it: every element j receives irradiance `ΔH_j = F_ji Δb_i`, and its
+//! radiosity and unshot radiosity grow by `ρ_j ΔH_j`.
+//!
+//! * With a stored matrix, `F_ji` is read from column i: this is exact Southwell
+//!   relaxation of the very system the gathering solvers solve, so all solvers agree.
+//! * Without one, only row i is computed (a hemicube or ray-cast row from the shooter)
+//!   and reciprocity gives the column, `F_ji = F_ij A_i / A_j`. Then F is never stored,
+//!   and each shot distributes exactly the energy its row sum lets through. This is the
+//!   same system when F is reciprocal (ray casting is, by construction; the hemicube
+//!   approximately).
 //!
 //! The residual reported is the unshot power as a fraction of emitted power. For display
 //! before convergence, [`Progressive::display_radiosity`] adds the ambient term (an
@@ -105,15 +110,27 @@ impl Solver for Progressive<'_> {
         let i = self.next;
         let shoot = self.unshot[i];
         self.unshot[i] = Rgb::ZERO;
-        self.transport.row_into(i, &mut self.row, n);
-        let ai = s.area[i];
+        // self.row[j] = ΔH_j / Δb_i = F_ji.
+        match self.transport {
+            Transport::Matrix(m) => {
+                self.row.clear();
+                self.row.extend((0..n).map(|j| m.get(j, i)));
+            }
+            Transport::Rows(_) => {
+                self.transport.row_into(i, &mut self.row, n);
+                let ai = s.area[i];
+                for (j, f) in self.row.iter_mut().enumerate() {
+                    *f = (*f as f64 * ai / s.area[j]) as f32;
+                }
+            }
+        }
         let mut best = 0;
         let mut best_power = -1.0;
         let mut total = Rgb::ZERO;
         for j in 0..n {
             let f = self.row[j] as f64;
             if f != 0.0 {
-                let dh = shoot * (f * ai / s.area[j]);
+                let dh = shoot * f;
                 self.irradiance[j] += dh;
                 let db = s.reflectance[j].mul_rgb(dh);
                 self.b[j] += db;
@@ -145,5 +162,8 @@ impl Solver for Progressive<'_> {
     }
     fn residual(&self) -> f64 {
         self.residual
+    }
+    fn default_max_steps(&self) -> usize {
+        self.b.len().saturating_mul(1000).max(10_000)
     }
 }

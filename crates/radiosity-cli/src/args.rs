@@ -1,0 +1,247 @@
+//! Command-line flags (clap derive). Validation into library configuration lives in
+//! `config.rs`; nothing here does work.
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+
+/// Radiosity: physically based diffuse global illumination.
+///
+/// Units: lengths in metres inside the engine (input files state theirs with --units);
+/// radiance in W/(m² sr); radiosity, irradiance and emitted exitance in W/m²; power in W.
+#[derive(Parser, Debug)]
+#[command(name = "radiosity", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Solve a scene and render an image (PNG tone-mapped, or EXR linear radiance in W/(m² sr)).
+    Render(RenderArgs),
+    /// Solve a scene and write the per-element solution (CSV) and a summary (JSON).
+    Solve(SolveArgs),
+    /// Benchmarks: the scaling table and BVH ray throughput.
+    Bench(BenchArgs),
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct SceneArgs {
+    /// Scene file (.obj with its .mtl). Omitted: the built-in Cornell box.
+    pub scene: Option<PathBuf>,
+    /// Length unit of the scene file's coordinates.
+    #[arg(long, value_enum, default_value_t = Units::M)]
+    pub units: Units,
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Units {
+    /// Millimetres.
+    Mm,
+    /// Centimetres.
+    Cm,
+    /// Metres.
+    M,
+}
+
+impl Units {
+    pub fn metres(self) -> f64 {
+        match self {
+            Units::Mm => 0.001,
+            Units::Cm => 0.01,
+            Units::M => 1.0,
+        }
+    }
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct SolveOptions {
+    /// Largest element edge, in the scene file's unit (see --units; the Cornell box is in mm).
+    #[arg(long, value_name = "LENGTH", conflicts_with = "elements")]
+    pub max_element_size: Option<f64>,
+    /// Target number of elements (the nearest count the meshing reaches). Default 4000.
+    #[arg(long, value_name = "N")]
+    pub elements: Option<usize>,
+    /// Form factor method.
+    #[arg(long, value_enum, default_value_t = FormFactorArg::Hemicube)]
+    pub form_factors: FormFactorArg,
+    /// Hemicube resolution: pixels across the top face (even; cost grows as N²).
+    #[arg(long, value_name = "N", default_value_t = 64)]
+    pub hemicube_res: usize,
+    /// Hemicubes per element along each axis: M×M hemicubes at Gauss points of the
+    /// element (weighted), rather than one at its centroid (1).
+    #[arg(long, value_name = "M", default_value_t = 2)]
+    pub hemicubes_per_axis: usize,
+    /// Hemicube near field: element pairs closer than K × the sum of their radii are
+    /// integrated by ray casting (exact, reciprocal) instead of the hemicube. 0 = off.
+    #[arg(long, value_name = "K", default_value_t = 3.0)]
+    pub near_field: f64,
+    /// Ray casting: rays per element pair, a perfect square (1, 4, 9, 16, ...).
+    #[arg(long, value_name = "N", default_value_t = 16)]
+    pub rays_per_pair: usize,
+    /// Seed of the ray-casting jitter (results depend on it, never on --threads).
+    #[arg(long, value_name = "S", default_value_t = 1)]
+    pub seed: u64,
+    /// Solver.
+    #[arg(long, value_enum, default_value_t = SolverArg::Jacobi)]
+    pub solver: SolverArg,
+    /// Stop when the residual is below this fraction of the emitted power.
+    #[arg(long, value_name = "FRACTION", default_value_t = 1e-4)]
+    pub tolerance: f64,
+    /// Stop after this many steps (sweeps, bounces, or shots for progressive).
+    /// Default: 10000 sweeps, or 1000 × elements shots.
+    #[arg(long, value_name = "N")]
+    pub max_iterations: Option<usize>,
+    /// Memory the dense form factor matrix may use, in GiB (n² × 4 bytes). Above it,
+    /// progressive refinement computes rows as it shoots; other solvers refuse.
+    #[arg(long, value_name = "GIB", default_value_t = 4.0)]
+    pub memory_budget: f64,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FormFactorArg {
+    /// Hemicube item buffers with exact delta form factors (Cohen & Greenberg 1985).
+    Hemicube,
+    /// Ray casting with exact point-to-element factors and BVH visibility (Wallace et al. 1989).
+    Raycast,
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SolverArg {
+    /// Jacobi iteration (parallel gathering).
+    Jacobi,
+    /// Gauss–Seidel iteration (sequential gathering).
+    GaussSeidel,
+    /// Neumann series, one bounce per step.
+    Series,
+    /// Progressive refinement (shooting); needs no stored matrix.
+    Progressive,
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct CameraArgs {
+    /// Eye position x,y,z (scene unit).
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub eye: Option<[f64; 3]>,
+    /// Point looked at x,y,z (scene unit).
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub target: Option<[f64; 3]>,
+    /// Up direction x,y,z.
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub up: Option<[f64; 3]>,
+    /// Horizontal field of view, degrees.
+    #[arg(long, value_name = "DEGREES")]
+    pub fov: Option<f64>,
+}
+
+fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    if parts.len() != 3 {
+        return Err(format!("expected three comma-separated numbers x,y,z, got '{s}'"));
+    }
+    let mut v = [0.0; 3];
+    for (i, p) in parts.iter().enumerate() {
+        v[i] = p
+            .parse::<f64>()
+            .map_err(|_| format!("'{p}' is not a number"))?;
+        if !v[i].is_finite() {
+            return Err(format!("'{p}' is not a finite number"));
+        }
+    }
+    Ok(v)
+}
+
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Output image: .png (tone-mapped sRGB) or .exr (linear radiance, W/(m² sr)).
+    /// Default: cornell.png for the built-in box, else the scene's name with .png.
+    #[arg(short, long, value_name = "FILE")]
+    pub output: Option<PathBuf>,
+    /// Image width, pixels.
+    #[arg(long, default_value_t = 512)]
+    pub width: usize,
+    /// Image height, pixels.
+    #[arg(long, default_value_t = 512)]
+    pub height: usize,
+    /// Supersampling: N×N samples per pixel, box-filtered.
+    #[arg(long, value_name = "N", default_value_t = 3)]
+    pub samples: usize,
+    /// PNG exposure in EV (stops): radiance × 2^EV, then clamp and sRGB. At 0 EV a
+    /// radiance of 1 W/(m² sr) is white.
+    #[arg(long, value_name = "EV", default_value_t = 0.0, allow_hyphen_values = true)]
+    pub exposure: f64,
+    /// Render a solution saved by `radiosity solve --save` instead of solving.
+    #[arg(long, value_name = "FILE")]
+    pub solution: Option<PathBuf>,
+    /// Also write one image per bounce (Neumann series), named OUTPUT-bounceK.EXT.
+    #[arg(long)]
+    pub bounces: bool,
+    #[command(flatten)]
+    pub camera: CameraArgs,
+    #[command(flatten)]
+    pub solve: SolveOptions,
+}
+
+#[derive(Args, Debug)]
+pub struct SolveArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Per-element solution as CSV (columns and units in docs/output.md).
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+    /// Summary as JSON (keys and units in docs/output.md).
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+    /// Save the solution for `radiosity render --solution`.
+    #[arg(long, value_name = "FILE")]
+    pub save: Option<PathBuf>,
+    #[command(flatten)]
+    pub solve: SolveOptions,
+}
+
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    /// What to measure.
+    #[arg(value_enum, default_value_t = BenchKind::Pipeline)]
+    pub kind: BenchKind,
+    /// Element counts for the scaling table (comma-separated).
+    #[arg(long, value_delimiter = ',', default_values_t = vec![1000usize, 4000, 16000])]
+    pub sizes: Vec<usize>,
+    /// Form factor methods to include.
+    #[arg(long, value_enum, value_delimiter = ',', default_values_t = vec![FormFactorArg::Hemicube, FormFactorArg::Raycast])]
+    pub methods: Vec<FormFactorArg>,
+    /// Solvers to include.
+    #[arg(long, value_enum, value_delimiter = ',', default_values_t = vec![SolverArg::Jacobi, SolverArg::Progressive])]
+    pub solvers: Vec<SolverArg>,
+    /// Tolerance for the benchmark solves (fraction of emitted power).
+    #[arg(long, default_value_t = 1e-4)]
+    pub tolerance: f64,
+    /// Largest element count ray casting is run at (its cost grows as n²).
+    #[arg(long, default_value_t = 16000)]
+    pub raycast_max: usize,
+    /// Rendered image size for the pipeline row (pixels a side; 0 = no render).
+    #[arg(long, default_value_t = 512)]
+    pub render: usize,
+    /// Rays for the BVH throughput test.
+    #[arg(long, default_value_t = 2_000_000)]
+    pub rays: usize,
+    /// Memory budget for the dense matrix, GiB.
+    #[arg(long, default_value_t = 4.0)]
+    pub memory_budget: f64,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BenchKind {
+    /// Time and peak memory per phase against element count.
+    Pipeline,
+    /// BVH rays per second (closest hit and occlusion) inside the Cornell box.
+    Rays,
+}

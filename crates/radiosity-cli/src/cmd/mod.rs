@@ -1,0 +1,137 @@
+//! One module per subcommand, plus what they share: load → build → solve, the printed
+//! summary, and writing output files without leaving partial ones.
+
+pub mod bench;
+pub mod render;
+pub mod solve;
+
+use crate::args::{SceneArgs, SolveOptions};
+use crate::progress::Reporter;
+use anyhow::{bail, Context, Result};
+use radiosity::math::photometry;
+use radiosity::pipeline::{self, Config, Outcome};
+use radiosity::scene::{Scene, SceneDesc};
+use std::path::Path;
+use std::time::Instant;
+
+/// A loaded and solved scene.
+pub struct Solved {
+    pub desc: SceneDesc,
+    pub scene: Scene,
+    pub config: Config,
+    pub outcome: Outcome,
+}
+
+/// Read and build the scene, printing its warnings.
+pub fn load_scene(args: &SceneArgs, rep: &Reporter) -> Result<(SceneDesc, Scene)> {
+    let t = Instant::now();
+    let desc = crate::load::scene_desc(args.scene.as_deref(), args.units.metres())?;
+    let scene = Scene::build(&desc)?;
+    for w in scene.warnings() {
+        eprintln!("warning: {w}");
+    }
+    rep.record("load", t.elapsed());
+    let p = scene.emitted_power();
+    eprintln!(
+        "scene: {} faces, {} surfaces; emitted power {:.4} / {:.4} / {:.4} W (R/G/B), {:.1} lm",
+        scene.geometry().faces.len(),
+        scene.geometry().surfaces.len(),
+        p.0[0],
+        p.0[1],
+        p.0[2],
+        photometry::photometric(p, photometry::WHITE_EFFICACY_LM_PER_W)
+    );
+    Ok((desc, scene))
+}
+
+/// Load, mesh, compute form factors and solve.
+pub fn solve_scene(args: &SceneArgs, opts: &SolveOptions, rep: &Reporter) -> Result<Solved> {
+    let (desc, scene) = load_scene(args, rep)?;
+    let config = crate::config::solve_config(opts, desc.metres_per_unit)?;
+    let outcome = pipeline::solve(&scene, &config, rep)?;
+    print_summary(&config, &outcome);
+    Ok(Solved {
+        desc,
+        scene,
+        config,
+        outcome,
+    })
+}
+
+pub fn print_summary(config: &Config, o: &Outcome) {
+    let st = &o.form_factor_stats;
+    eprintln!(
+        "elements: {} ({}), form factors: {}{}",
+        o.mesh.len(),
+        if o.matrix_stored {
+            format!("dense F stored, {:.1} MiB", (o.mesh.len() as f64).powi(2) * 4.0 / (1u64 << 20) as f64)
+        } else {
+            "F not stored: rows computed as shot".to_string()
+        },
+        config.form_factors.name(),
+        match config.form_factors {
+            radiosity::formfactor::Method::Hemicube { resolution, points, near_field } => format!(" {points}×{points} × {resolution}², near field k = {near_field}"),
+            radiosity::formfactor::Method::RayCast { samples, seed } => format!(" {samples} rays/pair, seed {seed}"),
+        }
+    );
+    eprintln!(
+        "form factors: reciprocity error {}, row sums min {:.5} max {:.5} mean {:.5} (area-weighted {:.5})",
+        st.reciprocity_error
+            .map(|r| format!("{r:.3e}"))
+            .unwrap_or_else(|| "n/a (F not stored)".into()),
+        st.row_sum_min,
+        st.row_sum_max,
+        st.row_sum_mean,
+        st.row_sum_area_mean
+    );
+    let last = o.history.last();
+    eprintln!(
+        "solver {}: {} steps, residual {:.3e} of emitted power (tolerance {:.1e})",
+        config.solver.name(),
+        last.map(|p| p.iteration).unwrap_or(0),
+        last.map(|p| p.residual).unwrap_or(0.0),
+        config.stop.tolerance
+    );
+    let e = &o.energy;
+    eprintln!(
+        "energy (W, R/G/B): emitted {:.4}/{:.4}/{:.4}, absorbed {:.4}/{:.4}/{:.4}, escaped {:.4}/{:.4}/{:.4}; balance error {:.2e}",
+        e.emitted.0[0], e.emitted.0[1], e.emitted.0[2],
+        e.absorbed.0[0], e.absorbed.0[1], e.absorbed.0[2],
+        e.escaped.0[0], e.escaped.0[1], e.escaped.0[2],
+        e.relative_error
+    );
+}
+
+/// Fail early (before any long work) if an output file could not be written there.
+pub fn check_output_path(path: &Path) -> Result<()> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if !dir.is_dir() {
+        bail!("cannot write {}: the folder {} does not exist", path.display(), dir.display());
+    }
+    if path.is_dir() {
+        bail!("cannot write {}: it is a folder", path.display());
+    }
+    Ok(())
+}
+
+/// Write a whole file at once: to a temporary file beside it, then renamed into place, so
+/// a failure never leaves a partial output.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    };
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_else(|| "out".into());
+    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
+    let res = std::fs::write(&tmp, bytes).and_then(|_| std::fs::rename(&tmp, path));
+    if res.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    res.with_context(|| format!("cannot write {}", path.display()))
+}

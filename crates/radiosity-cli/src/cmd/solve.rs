@@ -1,0 +1,60 @@
+//! `radiosity solve`: per-element CSV, JSON summary, saved solution.
+
+use super::{check_output_path, solve_scene, write_atomic};
+use crate::args::SolveArgs;
+use crate::progress::Reporter;
+use anyhow::Result;
+use radiosity_io::solution::{self, SavedSolution};
+use std::time::Instant;
+
+pub fn run(args: &SolveArgs) -> Result<()> {
+    for p in [&args.csv, &args.json, &args.save].into_iter().flatten() {
+        check_output_path(p)?;
+    }
+    let rep = Reporter::new(false);
+    let start = Instant::now();
+    let s = solve_scene(&args.scene, &args.solve, &rep)?;
+    let o = &s.outcome;
+    // Encode everything first; write only when all of it succeeded.
+    let mut files: Vec<(&std::path::Path, Vec<u8>)> = Vec::new();
+    if let Some(p) = &args.csv {
+        let mut buf = Vec::new();
+        radiosity_io::report::write_csv(&s.scene, &o.mesh, &o.solution, &mut buf)?;
+        files.push((p, buf));
+    }
+    if let Some(p) = &args.save {
+        let mut buf = Vec::new();
+        solution::save(
+            &SavedSolution {
+                scene: s.desc.clone(),
+                mesh: s.config.mesh,
+                element_count: o.mesh.len() as u64,
+                radiosity: o.solution.radiosity.clone(),
+                irradiance: o.solution.irradiance.clone(),
+                method: s.config.form_factors.name().into(),
+                solver: s.config.solver.name().into(),
+            },
+            &mut buf,
+        )?;
+        files.push((p, buf));
+    }
+    if let Some(p) = &args.json {
+        let summary = radiosity_io::report::summary_json(
+            &s.scene,
+            &s.config,
+            o,
+            &rep.phases(),
+            start.elapsed().as_secs_f64(),
+            crate::alloc::process_peak_rss(),
+            rayon::current_num_threads(),
+        );
+        let mut text = serde_json::to_string_pretty(&summary)?;
+        text.push('\n');
+        files.push((p, text.into_bytes()));
+    }
+    for (p, bytes) in files {
+        write_atomic(p, &bytes)?;
+        eprintln!("wrote {}", p.display());
+    }
+    Ok(())
+}
