@@ -140,7 +140,9 @@ pub struct CameraArgs {
 fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
     let parts: Vec<&str> = s.split(',').map(str::trim).collect();
     if parts.len() != 3 {
-        return Err(format!("expected three comma-separated numbers x,y,z, got '{s}'"));
+        return Err(format!(
+            "expected three comma-separated numbers x,y,z, got '{s}'"
+        ));
     }
     let mut v = [0.0; 3];
     for (i, p) in parts.iter().enumerate() {
@@ -173,7 +175,12 @@ pub struct RenderArgs {
     pub samples: usize,
     /// PNG exposure in EV (stops): radiance × 2^EV, then clamp and sRGB. At 0 EV a
     /// radiance of 1 W/(m² sr) is white.
-    #[arg(long, value_name = "EV", default_value_t = 0.0, allow_hyphen_values = true)]
+    #[arg(
+        long,
+        value_name = "EV",
+        default_value_t = 0.0,
+        allow_hyphen_values = true
+    )]
     pub exposure: f64,
     /// Render a solution saved by `radiosity solve --save` instead of solving.
     #[arg(long, value_name = "FILE")]

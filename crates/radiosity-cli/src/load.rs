@@ -17,12 +17,19 @@ pub fn scene_desc(path: Option<&Path>, metres_per_unit: f64) -> Result<SceneDesc
     let name = path.display().to_string();
     match ext.as_str() {
         "obj" => {
-            let bytes = std::fs::read(path).with_context(|| format!("cannot read scene file {name}"))?;
+            let bytes =
+                std::fs::read(path).with_context(|| format!("cannot read scene file {name}"))?;
             let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
             let mut read_mtl = |mtl: &str| -> std::result::Result<Vec<u8>, String> {
-                std::fs::read(dir.join(mtl)).map_err(|e| format!("cannot read {}: {e}", dir.join(mtl).display()))
+                std::fs::read(dir.join(mtl))
+                    .map_err(|e| format!("cannot read {}: {e}", dir.join(mtl).display()))
             };
-            Ok(radiosity_io::obj::parse_obj(&bytes, &name, metres_per_unit, &mut read_mtl)?)
+            Ok(radiosity_io::obj::parse_obj(
+                &bytes,
+                &name,
+                metres_per_unit,
+                &mut read_mtl,
+            )?)
         }
         "" => bail!("{name}: the scene file has no extension; supported: .obj"),
         other => bail!("{name}: unsupported scene format '.{other}'; supported: .obj (with .mtl)"),

@@ -82,7 +82,10 @@ impl Observer for Reporter {
                 }
                 _ => {
                     let b = ProgressBar::new_spinner();
-                    b.set_style(ProgressStyle::with_template("{prefix:>13} {spinner} {msg} {elapsed}").unwrap());
+                    b.set_style(
+                        ProgressStyle::with_template("{prefix:>13} {spinner} {msg} {elapsed}")
+                            .unwrap(),
+                    );
                     b.enable_steady_tick(Duration::from_millis(120));
                     b
                 }
@@ -109,7 +112,9 @@ impl Observer for Reporter {
             b.finish_and_clear();
         }
         let extra = match (phase, *self.last_step.lock().unwrap()) {
-            (Phase::Solve, Some(p)) => format!(" ({} steps, residual {:.3e})", p.iteration, p.residual),
+            (Phase::Solve, Some(p)) => {
+                format!(" ({} steps, residual {:.3e})", p.iteration, p.residual)
+            }
             _ => String::new(),
         };
         let rec = PhaseRecord {

@@ -4,5 +4,5 @@
 
 pub mod image;
 pub mod obj;
-pub mod solution;
 pub mod report;
+pub mod solution;

@@ -22,7 +22,8 @@ pub struct PhaseTiming {
 }
 
 /// The CSV header line (without newline).
-pub const CSV_HEADER: &str = "element,object,face,source,area_m2,centroid_x_m,centroid_y_m,centroid_z_m,\
+pub const CSV_HEADER: &str =
+    "element,object,face,source,area_m2,centroid_x_m,centroid_y_m,centroid_z_m,\
 normal_x,normal_y,normal_z,irradiance_r_w_m2,irradiance_g_w_m2,irradiance_b_w_m2,\
 radiosity_r_w_m2,radiosity_g_w_m2,radiosity_b_w_m2";
 
@@ -36,7 +37,12 @@ fn csv_field(s: &str) -> String {
 
 /// Write one line per element. Numbers use the shortest representation that reads back
 /// exactly, so the file is the same, byte for byte, whenever the solution is.
-pub fn write_csv(scene: &Scene, mesh: &Mesh, solution: &Solution, out: &mut impl Write) -> radiosity::Result<()> {
+pub fn write_csv(
+    scene: &Scene,
+    mesh: &Mesh,
+    solution: &Solution,
+    out: &mut impl Write,
+) -> radiosity::Result<()> {
     let io = |e: std::io::Error| Error::new(ErrorKind::Io, format!("writing CSV: {e}"));
     writeln!(out, "{CSV_HEADER}").map_err(io)?;
     for e in 0..mesh.len() {
@@ -45,7 +51,11 @@ pub fn write_csv(scene: &Scene, mesh: &Mesh, solution: &Solution, out: &mut impl
         let n = mesh.element_normal[e];
         let h = solution.irradiance[e].0;
         let b = solution.radiosity[e].0;
-        let side = if scene.face_is_back_side(f) { " (back)" } else { "" };
+        let side = if scene.face_is_back_side(f) {
+            " (back)"
+        } else {
+            ""
+        };
         writeln!(
             out,
             "{e},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
@@ -98,12 +108,18 @@ pub fn summary_json(
         }
     }
     let (method, method_params) = match config.form_factors {
-        radiosity::formfactor::Method::Hemicube { resolution, points, near_field } => {
-            ("hemicube", serde_json::json!({ "resolution": resolution, "points_per_axis": points, "near_field_k": near_field }))
-        }
-        radiosity::formfactor::Method::RayCast { samples, seed } => {
-            ("raycast", serde_json::json!({ "rays_per_pair": samples, "seed": seed }))
-        }
+        radiosity::formfactor::Method::Hemicube {
+            resolution,
+            points,
+            near_field,
+        } => (
+            "hemicube",
+            serde_json::json!({ "resolution": resolution, "points_per_axis": points, "near_field_k": near_field }),
+        ),
+        radiosity::formfactor::Method::RayCast { samples, seed } => (
+            "raycast",
+            serde_json::json!({ "rays_per_pair": samples, "seed": seed }),
+        ),
     };
     serde_json::json!({
         "format": "radiosity-summary",

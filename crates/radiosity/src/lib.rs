@@ -5,9 +5,9 @@
 #![deny(missing_docs)]
 
 pub mod accel;
-pub mod geometry;
 pub mod error;
 pub mod formfactor;
+pub mod geometry;
 pub mod math;
 pub mod pipeline;
 pub mod render;

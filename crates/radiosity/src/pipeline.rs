@@ -128,7 +128,13 @@ pub struct Outcome {
     pub matrix: Option<FormFactorMatrix>,
 }
 
-fn timed<T>(obs: &dyn Observer, t: &mut Vec<(Phase, Duration)>, phase: Phase, total: Option<u64>, f: impl FnOnce() -> T) -> T {
+fn timed<T>(
+    obs: &dyn Observer,
+    t: &mut Vec<(Phase, Duration)>,
+    phase: Phase,
+    total: Option<u64>,
+    f: impl FnOnce() -> T,
+) -> T {
     obs.begin(phase, total);
     let start = Instant::now();
     let out = f();
@@ -192,27 +198,55 @@ pub fn solve(scene: &Scene, config: &Config, obs: &dyn Observer) -> Result<Outco
             points,
             near_field,
         } => {
-            let rc = RayCast::new(scene.geometry(), &mesh, &bvh_data.0, &bvh_data.1, NEAR_FIELD_RAYS, 1)?;
+            let rc = RayCast::new(
+                scene.geometry(),
+                &mesh,
+                &bvh_data.0,
+                &bvh_data.1,
+                NEAR_FIELD_RAYS,
+                1,
+            )?;
             hemicube = Hemicube::new(scene.geometry(), &mesh, resolution)?
                 .with_points(points)?
                 .with_near_field(rc, near_field);
             &hemicube
         }
         Method::RayCast { samples, seed } => {
-            raycast = RayCast::new(scene.geometry(), &mesh, &bvh_data.0, &bvh_data.1, samples, seed)?;
+            raycast = RayCast::new(
+                scene.geometry(),
+                &mesh,
+                &bvh_data.0,
+                &bvh_data.1,
+                samples,
+                seed,
+            )?;
             &raycast
         }
     };
     let advance = |phase: Phase| move |d: usize| obs.advance(phase, d as u64);
     let matrix = if fits {
         let adv = advance(Phase::FormFactors);
-        Some(timed(obs, &mut timings, Phase::FormFactors, Some(n as u64), || {
-            FormFactorMatrix::compute(ff, n, u128::MAX, &adv)
-        })?)
+        Some(timed(
+            obs,
+            &mut timings,
+            Phase::FormFactors,
+            Some(n as u64),
+            || FormFactorMatrix::compute(ff, n, u128::MAX, &adv),
+        )?)
     } else {
         None
     };
+    // Shooting reads columns: hand it the matrix transposed (rows contiguous), and
+    // transpose back afterwards so the outcome holds F itself.
+    let mut matrix = matrix;
+    let shoot_stored = config.solver == SolverKind::Progressive && matrix.is_some();
+    if shoot_stored {
+        if let Some(m) = matrix.as_mut() {
+            m.transpose_in_place();
+        }
+    }
     let transport = match &matrix {
+        Some(m) if shoot_stored => Transport::Transposed(m),
         Some(m) => Transport::Matrix(m),
         None => Transport::Rows(ff),
     };
@@ -227,6 +261,11 @@ pub fn solve(scene: &Scene, config: &Config, obs: &dyn Observer) -> Result<Outco
             Ok((solver.solution(), history))
         },
     )?;
+    if shoot_stored {
+        if let Some(m) = matrix.as_mut() {
+            m.transpose_in_place();
+        }
+    }
     let (row_sums, stats) = match &matrix {
         Some(m) => (m.row_sums(), m.stats(&system.area)),
         None => {
@@ -254,7 +293,11 @@ pub fn solve(scene: &Scene, config: &Config, obs: &dyn Observer) -> Result<Outco
 }
 
 /// Row sums computed row by row without storing F.
-pub fn row_sums_without_matrix(ff: &dyn FormFactor, n: usize, progress: &(dyn Fn(usize) + Sync)) -> Vec<f64> {
+pub fn row_sums_without_matrix(
+    ff: &dyn FormFactor,
+    n: usize,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Vec<f64> {
     let done = std::sync::atomic::AtomicUsize::new(0);
     let one = |i: usize, row: &mut Vec<f32>| {
         row.resize(n, 0.0);
@@ -268,7 +311,10 @@ pub fn row_sums_without_matrix(ff: &dyn FormFactor, n: usize, progress: &(dyn Fn
     #[cfg(feature = "parallel")]
     {
         use rayon::prelude::*;
-        (0..n).into_par_iter().map_with(Vec::new(), |row, i| one(i, row)).collect()
+        (0..n)
+            .into_par_iter()
+            .map_with(Vec::new(), |row, i| one(i, row))
+            .collect()
     }
     #[cfg(not(feature = "parallel"))]
     {

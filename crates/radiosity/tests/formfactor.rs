@@ -80,7 +80,10 @@ fn raycast_parallel_squares_match_howell_c11_within_1_percent() {
 
 #[test]
 fn raycast_perpendicular_squares_match_howell_c14_within_1_percent() {
-    raycast_check(&perpendicular_squares(), perpendicular_rectangles(1.0, 1.0, 1.0));
+    raycast_check(
+        &perpendicular_squares(),
+        perpendicular_rectangles(1.0, 1.0, 1.0),
+    );
 }
 
 #[test]

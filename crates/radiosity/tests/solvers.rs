@@ -707,8 +707,14 @@ fn memory_budget(method: Method) {
     // matrix (its columns) — the same system exactly when F is reciprocal.
     let vs_shooting = rel_l2(&rows.system.area, &rows.solution.radiosity, &shooting);
     let vs_gathering = rel_l2(&rows.system.area, &stored.solution.radiosity, &gathering);
-    assert!(vs_shooting < 1e-3, "rows vs direct shooting solve {vs_shooting}");
-    assert!(vs_gathering < 1e-3, "stored vs direct gathering solve {vs_gathering}");
+    assert!(
+        vs_shooting < 1e-3,
+        "rows vs direct shooting solve {vs_shooting}"
+    );
+    assert!(
+        vs_gathering < 1e-3,
+        "stored vs direct gathering solve {vs_gathering}"
+    );
     if f.reciprocity_error(&rows.system.area) < 1e-6 {
         assert!(d < 1e-6, "radiosity differs by {d}");
         assert!(dh < 1e-6, "irradiance differs by {dh}");

@@ -26,8 +26,12 @@ pub struct Solved {
 pub fn load_scene(args: &SceneArgs, rep: &Reporter) -> Result<(SceneDesc, Scene)> {
     let t = Instant::now();
     let desc = crate::load::scene_desc(args.scene.as_deref(), args.units.metres())?;
+    // Loader warnings first, so that they are seen even when validation fails.
+    for w in &desc.warnings {
+        eprintln!("warning: {w}");
+    }
     let scene = Scene::build(&desc)?;
-    for w in scene.warnings() {
+    for w in &scene.warnings()[desc.warnings.len()..] {
         eprintln!("warning: {w}");
     }
     rep.record("load", t.elapsed());
@@ -64,14 +68,22 @@ pub fn print_summary(config: &Config, o: &Outcome) {
         "elements: {} ({}), form factors: {}{}",
         o.mesh.len(),
         if o.matrix_stored {
-            format!("dense F stored, {:.1} MiB", (o.mesh.len() as f64).powi(2) * 4.0 / (1u64 << 20) as f64)
+            format!(
+                "dense F stored, {:.1} MiB",
+                (o.mesh.len() as f64).powi(2) * 4.0 / (1u64 << 20) as f64
+            )
         } else {
             "F not stored: rows computed as shot".to_string()
         },
         config.form_factors.name(),
         match config.form_factors {
-            radiosity::formfactor::Method::Hemicube { resolution, points, near_field } => format!(" {points}×{points} × {resolution}², near field k = {near_field}"),
-            radiosity::formfactor::Method::RayCast { samples, seed } => format!(" {samples} rays/pair, seed {seed}"),
+            radiosity::formfactor::Method::Hemicube {
+                resolution,
+                points,
+                near_field,
+            } => format!(" {points}×{points} × {resolution}², near field k = {near_field}"),
+            radiosity::formfactor::Method::RayCast { samples, seed } =>
+                format!(" {samples} rays/pair, seed {seed}"),
         }
     );
     eprintln!(
@@ -109,7 +121,11 @@ pub fn check_output_path(path: &Path) -> Result<()> {
         _ => Path::new("."),
     };
     if !dir.is_dir() {
-        bail!("cannot write {}: the folder {} does not exist", path.display(), dir.display());
+        bail!(
+            "cannot write {}: the folder {} does not exist",
+            path.display(),
+            dir.display()
+        );
     }
     if path.is_dir() {
         bail!("cannot write {}: it is a folder", path.display());

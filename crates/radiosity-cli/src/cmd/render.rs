@@ -17,15 +17,24 @@ fn default_output(args: &RenderArgs) -> PathBuf {
     match &args.scene.scene {
         None => PathBuf::from("cornell.png"),
         Some(p) => {
-            let stem = p.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_else(|| "render".into());
+            let stem = p
+                .file_stem()
+                .map(|s| s.to_string_lossy().to_string())
+                .unwrap_or_else(|| "render".into());
             PathBuf::from(format!("{stem}.png"))
         }
     }
 }
 
 fn bounce_path(out: &Path, k: usize) -> PathBuf {
-    let stem = out.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_default();
-    let ext = out.extension().map(|s| s.to_string_lossy().to_string()).unwrap_or_default();
+    let stem = out
+        .file_stem()
+        .map(|s| s.to_string_lossy().to_string())
+        .unwrap_or_default();
+    let ext = out
+        .extension()
+        .map(|s| s.to_string_lossy().to_string())
+        .unwrap_or_default();
     out.with_file_name(format!("{stem}-bounce{k}.{ext}"))
 }
 
@@ -35,52 +44,79 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let format = ImageFormat::from_path(&out)?;
     let settings = RenderSettings::new(args.width, args.height, args.samples)?;
     if !args.exposure.is_finite() {
-        bail!("--exposure must be a finite number of EV, got {}", args.exposure);
+        bail!(
+            "--exposure must be a finite number of EV, got {}",
+            args.exposure
+        );
     }
     let rep = Reporter::new(false);
 
     // Either a saved solution, or a solve now.
-    let (scene, mesh, radiosity, metres, bounce_terms): (Scene, Mesh, Vec<Rgb>, f64, Vec<Vec<Rgb>>) =
-        if let Some(sol) = &args.solution {
-            if args.bounces {
-                bail!("--bounces needs a solve (the per-bounce terms are not saved); drop --solution");
-            }
-            let t = Instant::now();
-            let bytes = std::fs::read(sol).with_context(|| format!("cannot read solution file {}", sol.display()))?;
-            let saved = radiosity_io::solution::load(&bytes).with_context(|| format!("{}", sol.display()))?;
-            let scene = Scene::build(&saved.scene)?;
-            let mesh = Mesh::build(scene.geometry(), saved.mesh)?;
-            if mesh.len() as u64 != saved.element_count {
-                bail!(
-                    "{}: the saved solution has {} elements but its scene meshes to {}; it was \
+    let (scene, mesh, radiosity, metres, bounce_terms): (
+        Scene,
+        Mesh,
+        Vec<Rgb>,
+        f64,
+        Vec<Vec<Rgb>>,
+    ) = if let Some(sol) = &args.solution {
+        if args.bounces {
+            bail!("--bounces needs a solve (the per-bounce terms are not saved); drop --solution");
+        }
+        let t = Instant::now();
+        let bytes = std::fs::read(sol)
+            .with_context(|| format!("cannot read solution file {}", sol.display()))?;
+        let saved =
+            radiosity_io::solution::load(&bytes).with_context(|| format!("{}", sol.display()))?;
+        let scene = Scene::build(&saved.scene)?;
+        let mesh = Mesh::build(scene.geometry(), saved.mesh)?;
+        if mesh.len() as u64 != saved.element_count {
+            bail!(
+                "{}: the saved solution has {} elements but its scene meshes to {}; it was \
                      written by another version",
-                    sol.display(),
-                    saved.element_count,
-                    mesh.len()
-                );
-            }
-            rep.record("load", t.elapsed());
-            eprintln!("solution: {} elements ({} / {})", mesh.len(), saved.method, saved.solver);
-            (scene, mesh, saved.radiosity, saved.scene.metres_per_unit, Vec::new())
-        } else {
-            let s = solve_scene(&args.scene, &args.solve, &rep)?;
-            let mut terms = Vec::new();
-            if args.bounces {
-                let Some(m) = &s.outcome.matrix else {
-                    bail!("--bounces needs the form factor matrix stored (it did not fit --memory-budget)");
-                };
-                let system: &System = &s.outcome.system;
-                let mut series = NeumannSeries::new(system, m);
-                let k = s.outcome.history.len().clamp(1, 8);
+                sol.display(),
+                saved.element_count,
+                mesh.len()
+            );
+        }
+        rep.record("load", t.elapsed());
+        eprintln!(
+            "solution: {} elements ({} / {})",
+            mesh.len(),
+            saved.method,
+            saved.solver
+        );
+        (
+            scene,
+            mesh,
+            saved.radiosity,
+            saved.scene.metres_per_unit,
+            Vec::new(),
+        )
+    } else {
+        let s = solve_scene(&args.scene, &args.solve, &rep)?;
+        let mut terms = Vec::new();
+        if args.bounces {
+            let Some(m) = &s.outcome.matrix else {
+                bail!("--bounces needs the form factor matrix stored (it did not fit --memory-budget)");
+            };
+            let system: &System = &s.outcome.system;
+            let mut series = NeumannSeries::new(system, m);
+            let k = s.outcome.history.len().clamp(1, 8);
+            terms.push(series.term().to_vec());
+            for _ in 0..k {
+                series.step();
                 terms.push(series.term().to_vec());
-                for _ in 0..k {
-                    series.step();
-                    terms.push(series.term().to_vec());
-                }
             }
-            let metres = s.desc.metres_per_unit;
-            (s.scene, s.outcome.mesh, s.outcome.solution.radiosity, metres, terms)
-        };
+        }
+        let metres = s.desc.metres_per_unit;
+        (
+            s.scene,
+            s.outcome.mesh,
+            s.outcome.solution.radiosity,
+            metres,
+            terms,
+        )
+    };
 
     let camera = crate::config::camera(&scene, &args.camera, metres)?;
     let t = Instant::now();
@@ -90,7 +126,13 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     rep.record("render", t.elapsed());
     let mut bounce_files = Vec::new();
     for (k, term) in bounce_terms.iter().enumerate() {
-        let img = render(scene.geometry(), &mesh, &mesh.vertex_values(term), &camera, &settings);
+        let img = render(
+            scene.geometry(),
+            &mesh,
+            &mesh.vertex_values(term),
+            &camera,
+            &settings,
+        );
         bounce_files.push((bounce_path(&out, k), encode(&img, format, args.exposure)?));
     }
     write_atomic(&out, &bytes)?;

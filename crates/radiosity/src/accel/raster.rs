@@ -74,7 +74,11 @@ pub fn rasterize_convex(poly: &[Vec3], vp: &Viewport, mut f: impl FnMut(usize, u
         if a[1] == b[1] {
             continue; // horizontal: its end points are covered by the neighbouring edges
         }
-        let (a, b) = if (a[1], a[0]) <= (b[1], b[0]) { (a, b) } else { (b, a) };
+        let (a, b) = if (a[1], a[0]) <= (b[1], b[0]) {
+            (a, b)
+        } else {
+            (b, a)
+        };
         edges[ne] = (a, b);
         ne += 1;
     }

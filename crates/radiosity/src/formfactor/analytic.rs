@@ -41,7 +41,9 @@ pub fn parallel_rectangles(a: f64, b: f64, c: f64) -> f64 {
     let x1 = (1.0 + x * x).sqrt();
     let y1 = (1.0 + y * y).sqrt();
     (2.0 / (PI * x * y))
-        * (((1.0 + x * x) * (1.0 + y * y) / (1.0 + x * x + y * y)).sqrt().ln()
+        * (((1.0 + x * x) * (1.0 + y * y) / (1.0 + x * x + y * y))
+            .sqrt()
+            .ln()
             + x * y1 * (x / y1).atan()
             + y * x1 * (y / x1).atan()
             - x * x.atan()

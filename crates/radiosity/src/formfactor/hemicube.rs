@@ -86,7 +86,9 @@ fn near_pairs(mesh: &Mesh, k: f64) -> (Vec<u32>, Vec<u32>) {
     };
     let mut grid: std::collections::HashMap<(i64, i64, i64), Vec<u32>> = Default::default();
     for e in 0..n {
-        grid.entry(key(mesh.element_centroid[e])).or_default().push(e as u32);
+        grid.entry(key(mesh.element_centroid[e]))
+            .or_default()
+            .push(e as u32);
     }
     let mut start = Vec::with_capacity(n + 1);
     let mut list = Vec::new();
@@ -105,7 +107,8 @@ fn near_pairs(mesh: &Mesh, k: f64) -> (Vec<u32>, Vec<u32>) {
                             let j_ = j as usize;
                             if j_ != i
                                 && mesh.element_face[j_] != mesh.element_face[i]
-                                && c.distance(mesh.element_centroid[j_]) < k * (radius[i] + radius[j_])
+                                && c.distance(mesh.element_centroid[j_])
+                                    < k * (radius[i] + radius[j_])
                             {
                                 list.push(j);
                             }
@@ -194,7 +197,9 @@ impl<'a> Hemicube<'a> {
         if resolution < 2 || resolution > 4096 || resolution % 2 != 0 {
             return Err(Error::new(
                 ErrorKind::InvalidConfig,
-                format!("hemicube resolution must be an even number from 2 to 4096, got {resolution}"),
+                format!(
+                    "hemicube resolution must be an even number from 2 to 4096, got {resolution}"
+                ),
             ));
         }
         let (top, side) = delta_form_factors(resolution);
@@ -328,8 +333,22 @@ impl Hemicube<'_> {
         let (u, v) = (u0 * cos + v0 * sin, v0 * cos - u0 * sin);
         let d = 2.0 / n as f64;
         let vps = [
-            Viewport { width: n, height: n, x0: -1.0, y0: -1.0, dx: d, dy: d },
-            Viewport { width: n, height: h, x0: -1.0, y0: 0.0, dx: d, dy: d },
+            Viewport {
+                width: n,
+                height: n,
+                x0: -1.0,
+                y0: -1.0,
+                dx: d,
+                dy: d,
+            },
+            Viewport {
+                width: n,
+                height: h,
+                x0: -1.0,
+                y0: 0.0,
+                dx: d,
+                dy: d,
+            },
         ];
         // Item buffers: (w = 1/depth, index into `maps` | back-face flag in the top bit).
         let mut bufs: Vec<Vec<(f32, u32)>> = (0..5)
@@ -394,19 +413,24 @@ impl Hemicube<'_> {
         for (k, buf) in bufs.iter().enumerate() {
             let vp = &vps[(k > 0) as usize];
             let dff = if k == 0 { &self.top } else { &self.side };
-            for (pix, &(w, tag)) in buf.iter().enumerate() {
-                if tag & BACK != 0 {
-                    continue; // nothing, or the back of a face
-                }
-                let (x, y) = (pix % vp.width, pix / vp.width);
-                let sa = vp.x0 + (x as f64 + 0.5) * vp.dx;
+            for (y, (row, drow)) in buf
+                .chunks_exact(vp.width)
+                .zip(dff.chunks_exact(vp.width))
+                .enumerate()
+            {
                 let sb = vp.y0 + (y as f64 + 0.5) * vp.dy;
-                let (face, [a, b], h0) = &maps[tag as usize];
-                let iw = 1.0 / w as f64;
-                let hx = (a.x * sa + a.y * sb + a.z) * iw + h0[0];
-                let hy = (b.x * sa + b.y * sb + b.z) * iw + h0[1];
-                out[self.mesh.element_at_2d(FaceId(*face), [hx, hy]).index()] +=
-                    (weight * dff[pix]) as f32;
+                for (x, (&(w, tag), &d)) in row.iter().zip(drow).enumerate() {
+                    if tag & BACK != 0 {
+                        continue; // nothing, or the back of a face
+                    }
+                    let sa = vp.x0 + (x as f64 + 0.5) * vp.dx;
+                    let (face, [a, b], h0) = &maps[tag as usize];
+                    let iw = 1.0 / w as f64;
+                    let hx = (a.x * sa + a.y * sb + a.z) * iw + h0[0];
+                    let hy = (b.x * sa + b.y * sb + b.z) * iw + h0[1];
+                    out[self.mesh.element_at_2d(FaceId(*face), [hx, hy]).index()] +=
+                        (weight * d) as f32;
+                }
             }
         }
     }

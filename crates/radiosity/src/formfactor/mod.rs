@@ -21,6 +21,22 @@ pub trait FormFactor: Sync {
     /// Write `F_ij` for every element j into `out` (length = number of elements),
     /// overwriting it. Must be deterministic: the same row for the same inputs.
     fn row(&self, i: ElementId, out: &mut [f32]);
+
+    /// For methods that estimate each unordered pair once and get the other direction
+    /// by reciprocity: the element areas (m²) for that. A full matrix is then computed
+    /// from the upper triangle only ([`FormFactor::row_upper`]), half the work.
+    fn reciprocal_areas(&self) -> Option<&[f64]> {
+        None
+    }
+
+    /// `F_ij` for `j > i` only (the rest of `out` is left as it is). Used when
+    /// [`FormFactor::reciprocal_areas`] is `Some`.
+    fn row_upper(&self, i: ElementId, out: &mut [f32]) {
+        let mut full = vec![0.0; out.len()];
+        self.row(i, &mut full);
+        let k = i.index() + 1;
+        out[k..].copy_from_slice(&full[k..]);
+    }
 }
 
 /// Which method computes form factors, with its parameters.
@@ -94,8 +110,13 @@ impl FormFactorMatrix {
         }
         let mut data = vec![0.0f32; n * n];
         let done = std::sync::atomic::AtomicUsize::new(0);
+        let areas = ff.reciprocal_areas();
         let work = |(i, row): (usize, &mut [f32])| {
-            ff.row(ElementId(i as u32), row);
+            if areas.is_some() {
+                ff.row_upper(ElementId(i as u32), row);
+            } else {
+                ff.row(ElementId(i as u32), row);
+            }
             let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
             if d % 64 == 0 || d == n {
                 progress(d);
@@ -110,6 +131,19 @@ impl FormFactorMatrix {
             #[cfg(not(feature = "parallel"))]
             data.chunks_mut(n).enumerate().for_each(work);
         }
+        if let Some(a) = areas {
+            // Lower triangle by reciprocity: F_ij = F_ji A_j / A_i (tiled for the cache).
+            const T: usize = 64;
+            for bi in (0..n).step_by(T) {
+                for bj in (0..=bi).step_by(T) {
+                    for i in bi..(bi + T).min(n) {
+                        for j in bj..(bj + T).min(i) {
+                            data[i * n + j] = (data[j * n + i] as f64 * a[j] / a[i]) as f32;
+                        }
+                    }
+                }
+            }
+        }
         Ok(FormFactorMatrix { n, data })
     }
 
@@ -122,6 +156,23 @@ impl FormFactorMatrix {
             ));
         }
         Ok(FormFactorMatrix { n, data })
+    }
+
+    /// Transpose in place (tiled, so that both the rows and the columns it touches stay
+    /// in cache). Afterwards row i holds what was column i: `F_ji` for all j.
+    pub fn transpose_in_place(&mut self) {
+        let n = self.n;
+        const T: usize = 64;
+        for bi in (0..n).step_by(T) {
+            for bj in (bi..n).step_by(T) {
+                for i in bi..(bi + T).min(n) {
+                    let j0 = if bi == bj { i + 1 } else { bj };
+                    for j in j0..(bj + T).min(n) {
+                        self.data.swap(i * n + j, j * n + i);
+                    }
+                }
+            }
+        }
     }
 
     /// Number of rows (elements).
@@ -216,6 +267,24 @@ impl FormFactorStats {
             row_sum_max: sums.iter().copied().fold(f64::NEG_INFINITY, f64::max),
             row_sum_mean: sums.iter().sum::<f64>() / n,
             row_sum_area_mean: sums.iter().zip(area).map(|(s, a)| s * a).sum::<f64>() / total,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn transpose_in_place_of_a_size_that_is_not_a_tile_multiple() {
+        let n = 131;
+        let data: Vec<f32> = (0..n * n).map(|k| k as f32).collect();
+        let mut m = FormFactorMatrix::from_rows(n, data).unwrap();
+        m.transpose_in_place();
+        for i in 0..n {
+            for j in 0..n {
+                assert_eq!(m.get(i, j), (j * n + i) as f32);
+            }
         }
     }
 }

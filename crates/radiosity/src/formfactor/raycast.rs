@@ -88,7 +88,8 @@ impl<'a> RayCast<'a> {
     /// Gauss point k of element e and its weight (weights of an element sum to 1).
     fn gauss_point(&self, e: usize, k: usize) -> (Vec3, f64) {
         let m = self.strata;
-        self.mesh.element_gauss_point(e, self.gauss[k % m], self.gauss[k / m])
+        self.mesh
+            .element_gauss_point(e, self.gauss[k % m], self.gauss[k / m])
     }
 
     /// A point on element e from unit-square coordinates (uniform in area).
@@ -102,7 +103,10 @@ impl<'a> RayCast<'a> {
             // Elements are planar quads of a bilinear grid, close to parallelograms;
             // bilinear sampling is uniform enough at element scale.
             ElementKind::Quad => {
-                p[0] * ((1.0 - u) * (1.0 - v)) + p[1] * (u * (1.0 - v)) + p[2] * (u * v) + p[3] * ((1.0 - u) * v)
+                p[0] * ((1.0 - u) * (1.0 - v))
+                    + p[1] * (u * (1.0 - v))
+                    + p[2] * (u * v)
+                    + p[3] * ((1.0 - u) * v)
             }
         }
     }
@@ -114,7 +118,10 @@ impl<'a> RayCast<'a> {
             return (rng.next_f64(), rng.next_f64());
         }
         let (i, j) = (k % m, k / m);
-        ((i as f64 + rng.next_f64()) / m as f64, (j as f64 + rng.next_f64()) / m as f64)
+        (
+            (i as f64 + rng.next_f64()) / m as f64,
+            (j as f64 + rng.next_f64()) / m as f64,
+        )
     }
 
     /// `F_ab` estimated from points on a (any a, b).
@@ -124,7 +131,13 @@ impl<'a> RayCast<'a> {
 
     /// `F_ab ≈ Σ_k w_k F(x_k → b) V(x_k, y_k)` over `count` weighted points `point(k)` of
     /// element a, with y_k stratified on b.
-    fn pair_at(&self, a: usize, b: usize, count: usize, point: impl Fn(usize) -> (Vec3, f64)) -> f64 {
+    fn pair_at(
+        &self,
+        a: usize,
+        b: usize,
+        count: usize,
+        point: impl Fn(usize) -> (Vec3, f64),
+    ) -> f64 {
         let m = self.mesh;
         let (fa, fb) = (m.element_face[a], m.element_face[b]);
         if fa == fb {
@@ -134,13 +147,19 @@ impl<'a> RayCast<'a> {
         let (pa, ka) = m.element_points(ElementId(a as u32));
         let (pb, kb) = m.element_points(ElementId(b as u32));
         let (ca, cb) = (m.element_centroid[a], m.element_centroid[b]);
-        if pb[..kb].iter().all(|p| (*p - ca).dot(na) <= 0.0 && (*p - pa[0]).dot(na) <= 0.0)
-            || pa[..ka].iter().all(|p| (*p - cb).dot(nb) <= 0.0 && (*p - pb[0]).dot(nb) <= 0.0)
+        if pb[..kb]
+            .iter()
+            .all(|p| (*p - ca).dot(na) <= 0.0 && (*p - pa[0]).dot(na) <= 0.0)
+            || pa[..ka]
+                .iter()
+                .all(|p| (*p - cb).dot(nb) <= 0.0 && (*p - pb[0]).dot(nb) <= 0.0)
         {
             return 0.0;
         }
         let mut rng = SplitMix(
-            self.seed ^ (a as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ (b as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F),
+            self.seed
+                ^ (a as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+                ^ (b as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F),
         );
         let s = count.max(1);
         let my = ((s as f64).sqrt().floor() as usize).max(1);
@@ -212,5 +231,13 @@ impl FormFactor for RayCast<'_> {
             *o = self.factor(i.index(), j) as f32;
         }
     }
+    fn reciprocal_areas(&self) -> Option<&[f64]> {
+        Some(&self.mesh.element_area)
+    }
+    fn row_upper(&self, i: ElementId, out: &mut [f32]) {
+        let i = i.index();
+        for (j, o) in out.iter_mut().enumerate().skip(i + 1) {
+            *o = self.pair(i, j) as f32;
+        }
+    }
 }
-

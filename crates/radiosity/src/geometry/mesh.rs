@@ -290,7 +290,11 @@ impl Mesh {
             let mut edges: Vec<Vec<u32>> = Vec::with_capacity(n);
             for k in 0..n {
                 let (a, b) = (idx[k], idx[(k + 1) % n]);
-                let segs = if face.is_triangle() || k % 2 == 0 { nu } else { nv };
+                let segs = if face.is_triangle() || k % 2 == 0 {
+                    nu
+                } else {
+                    nv
+                };
                 let key = (s, a.min(b), a.max(b));
                 let canon = edge_points.entry(key).or_insert_with(|| {
                     let (lo, hi) = (a.min(b), a.max(b));
@@ -304,8 +308,7 @@ impl Mesh {
                                 m.vertices.len() as u32 - 1
                             })
                         } else {
-                            m.vertices
-                                .push(plo.lerp(phi, t as f64 / segs as f64));
+                            m.vertices.push(plo.lerp(phi, t as f64 / segs as f64));
                             m.vertices.len() as u32 - 1
                         };
                         ids.push(id);
@@ -350,7 +353,12 @@ impl Mesh {
                         m.push_element([a, b, c, u32::MAX], ElementKind::Triangle, fi, face.normal);
                         if i + 1 < nn - j {
                             let d = grid[row(j + 1) + i + 1];
-                            m.push_element([b, d, c, u32::MAX], ElementKind::Triangle, fi, face.normal);
+                            m.push_element(
+                                [b, d, c, u32::MAX],
+                                ElementKind::Triangle,
+                                fi,
+                                face.normal,
+                            );
                         }
                     }
                 }
@@ -399,7 +407,8 @@ impl Mesh {
                 (p1, p3, [-p1[0] + p2[0] - p3[0], -p1[1] + p2[1] - p3[1]])
             };
             let scale2 = cross2(e, f).abs();
-            let affine = face.is_triangle() || cross2(g, f).abs() <= 1e-14 * scale2 && cross2(e, g).abs() <= 1e-14 * scale2;
+            let affine = face.is_triangle()
+                || cross2(g, f).abs() <= 1e-14 * scale2 && cross2(e, g).abs() <= 1e-14 * scale2;
             m.face_grids.push(FaceGrid {
                 affine,
                 first_element,
@@ -417,7 +426,11 @@ impl Mesh {
         }
         let mut vertex_elements = vec![Vec::new(); m.vertices.len()];
         for (e, vs) in m.element_vertices.iter().enumerate() {
-            let k = if m.element_kind[e] == ElementKind::Triangle { 3 } else { 4 };
+            let k = if m.element_kind[e] == ElementKind::Triangle {
+                3
+            } else {
+                4
+            };
             for &v in &vs[..k] {
                 vertex_elements[v as usize].push(e as u32);
             }
@@ -453,7 +466,11 @@ impl Mesh {
     /// The corner positions of an element (3 or 4 of them), m.
     pub fn element_points(&self, e: ElementId) -> ([Vec3; 4], usize) {
         let vs = self.element_vertices[e.index()];
-        let k = if self.element_kind[e.index()] == ElementKind::Triangle { 3 } else { 4 };
+        let k = if self.element_kind[e.index()] == ElementKind::Triangle {
+            3
+        } else {
+            4
+        };
         let mut p = [Vec3::ZERO; 4];
         for i in 0..k {
             p[i] = self.vertices[vs[i] as usize];
@@ -466,12 +483,20 @@ impl Mesh {
     /// point and its weight, such that the weights of a tensor rule sum to 1 over the
     /// element (area-weighted: a triangle uses the collapsed square, a quad its bilinear
     /// map's Jacobian).
-    pub fn element_gauss_point(&self, e: usize, (u, wu): (f64, f64), (v, wv): (f64, f64)) -> (Vec3, f64) {
+    pub fn element_gauss_point(
+        &self,
+        e: usize,
+        (u, wu): (f64, f64),
+        (v, wv): (f64, f64),
+    ) -> (Vec3, f64) {
         let (p, _) = self.element_points(ElementId(e as u32));
         match self.element_kind[e] {
             ElementKind::Triangle => {
                 // x = p0 + u (p1 − p0) + u v (p2 − p1), dA ∝ u.
-                (p[0] + (p[1] - p[0]) * u + (p[2] - p[1]) * (u * v), wu * wv * 2.0 * u)
+                (
+                    p[0] + (p[1] - p[0]) * u + (p[2] - p[1]) * (u * v),
+                    wu * wv * 2.0 * u,
+                )
             }
             ElementKind::Quad => {
                 let x = p[0] * ((1.0 - u) * (1.0 - v))
@@ -550,7 +575,11 @@ impl Mesh {
                     t2
                 }
             };
-            let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 };
+            let t = if t.is_finite() {
+                t.clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
             let dd = [e[0] + t * gg[0], e[1] + t * gg[1]];
             let r = [h[0] - t * f[0], h[1] - t * f[1]];
             let den = dd[0] * dd[0] + dd[1] * dd[1];

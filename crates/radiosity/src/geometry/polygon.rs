@@ -24,7 +24,10 @@ pub fn centroid(points: &[Vec3]) -> Vec3 {
     let mut c = Vec3::ZERO;
     let mut a_sum = 0.0;
     for k in 1..points.len() - 1 {
-        let a = 0.5 * (points[k] - points[0]).cross(points[k + 1] - points[0]).length();
+        let a = 0.5
+            * (points[k] - points[0])
+                .cross(points[k + 1] - points[0])
+                .length();
         c += (points[0] + points[k] + points[k + 1]) * (a / 3.0);
         a_sum += a;
     }
@@ -197,7 +200,10 @@ mod tests {
         .collect();
         let tris = triangulate(&p, Vec3::Z);
         assert_eq!(tris.len(), 4);
-        let a: f64 = tris.iter().map(|t| area(&[p[t[0]], p[t[1]], p[t[2]]])).sum();
+        let a: f64 = tris
+            .iter()
+            .map(|t| area(&[p[t[0]], p[t[1]], p[t[2]]]))
+            .sum();
         assert!((a - 3.0).abs() < 1e-12);
         for t in &tris {
             assert!(newell(&[p[t[0]], p[t[1]], p[t[2]]]).z > 0.0);

@@ -14,7 +14,13 @@ pub fn gauss_legendre(m: usize) -> Vec<(f64, f64)> {
                 p0 = p1;
                 p1 = p2;
             }
-            let pm = if m == 0 { 1.0 } else if m == 1 { x } else { p1 };
+            let pm = if m == 0 {
+                1.0
+            } else if m == 1 {
+                x
+            } else {
+                p1
+            };
             let pm1 = if m == 1 { 1.0 } else { p0 };
             dp = m as f64 * (x * pm - pm1) / (x * x - 1.0);
             let dx = pm / dp;

@@ -108,7 +108,11 @@ pub fn render(
     let mut clipped = Vec::with_capacity(8);
     for (fi, face) in geometry.faces.iter().enumerate() {
         view.clear();
-        view.extend(face.indices().iter().map(|&v| to_view(geometry.positions[v as usize])));
+        view.extend(
+            face.indices()
+                .iter()
+                .map(|&v| to_view(geometry.positions[v as usize])),
+        );
         clip_near(&view, near, &mut clipped);
         if clipped.len() < 3 {
             continue;
@@ -168,7 +172,10 @@ pub fn render(
             .for_each(shade_row);
     }
     #[cfg(not(feature = "parallel"))]
-    pixels.chunks_mut(settings.width).enumerate().for_each(shade_row);
+    pixels
+        .chunks_mut(settings.width)
+        .enumerate()
+        .for_each(shade_row);
     Image {
         width: settings.width,
         height: settings.height,

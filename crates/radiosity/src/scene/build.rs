@@ -61,7 +61,10 @@ pub(super) fn build(desc: &SceneDesc) -> Result<Scene> {
                 return Err(Error::at(
                     ErrorKind::InvalidScene,
                     here,
-                    format!("a face needs at least 3 vertices, this one has {}", fd.vertices.len()),
+                    format!(
+                        "a face needs at least 3 vertices, this one has {}",
+                        fd.vertices.len()
+                    ),
                 ));
             }
             let mut pts = Vec::with_capacity(fd.vertices.len());
@@ -100,10 +103,7 @@ pub(super) fn build(desc: &SceneDesc) -> Result<Scene> {
                 check_material(mat)?;
                 material_used[fd.material as usize] = true;
             }
-            let size = pts
-                .iter()
-                .map(|p| p.distance(pts[0]))
-                .fold(0.0, f64::max);
+            let size = pts.iter().map(|p| p.distance(pts[0])).fold(0.0, f64::max);
             let nvec = polygon::newell(&pts);
             let area = 0.5 * nvec.length();
             if !(area > 1e-12 * size * size) || size == 0.0 {
@@ -172,7 +172,10 @@ pub(super) fn build(desc: &SceneDesc) -> Result<Scene> {
         }
     }
     if pending.is_empty() {
-        return Err(Error::new(ErrorKind::InvalidScene, "the scene has no faces"));
+        return Err(Error::new(
+            ErrorKind::InvalidScene,
+            "the scene has no faces",
+        ));
     }
 
     // Emitters.
@@ -302,7 +305,12 @@ fn check_material(m: &super::desc::MaterialDesc) -> Result<()> {
 }
 
 pub(super) fn camera(c: &CameraDesc, scale: f64) -> Result<Camera> {
-    let bad = |msg: String| Error::new(ErrorKind::InvalidScene, format!("camera '{}': {msg}", c.name));
+    let bad = |msg: String| {
+        Error::new(
+            ErrorKind::InvalidScene,
+            format!("camera '{}': {msg}", c.name),
+        )
+    };
     let eye = c.eye * scale;
     let target = c.target * scale;
     if !eye.is_finite() || !target.is_finite() || !c.up.is_finite() {
@@ -416,7 +424,13 @@ fn check_overlaps(
     let mut buckets: HashMap<(i64, i64, i64, i64), Vec<usize>> = HashMap::new();
     for (i, f) in faces.iter().enumerate() {
         let mut n = f.normal;
-        let first = if n.x.abs() > 1e-9 { n.x } else if n.y.abs() > 1e-9 { n.y } else { n.z };
+        let first = if n.x.abs() > 1e-9 {
+            n.x
+        } else if n.y.abs() > 1e-9 {
+            n.y
+        } else {
+            n.z
+        };
         if first < 0.0 {
             n = -n;
         }
@@ -452,7 +466,12 @@ fn check_overlaps(
             .collect();
         let mut order: Vec<usize> = (0..list.len()).collect();
         let minx = |k: usize| poly2[k].iter().map(|p| p[0]).fold(f64::INFINITY, f64::min);
-        let maxx = |k: usize| poly2[k].iter().map(|p| p[0]).fold(f64::NEG_INFINITY, f64::max);
+        let maxx = |k: usize| {
+            poly2[k]
+                .iter()
+                .map(|p| p[0])
+                .fold(f64::NEG_INFINITY, f64::max)
+        };
         order.sort_by(|&a, &b| minx(a).total_cmp(&minx(b)));
         for (oa, &a) in order.iter().enumerate() {
             let ax = maxx(a);
@@ -467,7 +486,10 @@ fn check_overlaps(
                 if !convex_overlap(&poly2[a], &poly2[b], tol) {
                     continue;
                 }
-                let (la, lb) = (&sources[fa.input_face as usize], &sources[fb.input_face as usize]);
+                let (la, lb) = (
+                    &sources[fa.input_face as usize],
+                    &sources[fb.input_face as usize],
+                );
                 if fa.normal.dot(fb.normal) > 0.0 {
                     return Err(Error::at(
                         ErrorKind::InvalidScene,
@@ -514,10 +536,11 @@ fn convex_overlap(a: &[[f64; 2]], b: &[[f64; 2]], tol: f64) -> bool {
                 continue;
             }
             let proj = |s: &[[f64; 2]]| {
-                s.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-                    let d = (v[0] * axis[0] + v[1] * axis[1]) / len;
-                    (lo.min(d), hi.max(d))
-                })
+                s.iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                        let d = (v[0] * axis[0] + v[1] * axis[1]) / len;
+                        (lo.min(d), hi.max(d))
+                    })
             };
             let (alo, ahi) = proj(a);
             let (blo, bhi) = proj(b);

@@ -97,6 +97,9 @@ pub enum Transport<'a> {
     Matrix(&'a FormFactorMatrix),
     /// Rows computed when needed (only progressive refinement accepts this).
     Rows(&'a dyn FormFactor),
+    /// A stored matrix transposed in place: its row i is column i of F (`F_ji` for all
+    /// j), what shooting from i needs, read contiguously (only progressive refinement).
+    Transposed(&'a FormFactorMatrix),
 }
 
 impl Transport<'_> {
@@ -110,6 +113,11 @@ impl Transport<'_> {
             Transport::Rows(ff) => {
                 out.resize(n, 0.0);
                 ff.row(ElementId(i as u32), out);
+            }
+            Transport::Transposed(t) => {
+                // Row i of the transpose is column i of F: transpose back.
+                out.clear();
+                out.extend((0..n).map(|j| t.get(j, i)));
             }
         }
     }
@@ -236,7 +244,7 @@ pub fn make_solver<'a>(
 ) -> Result<Box<dyn Solver + 'a>> {
     let matrix = match transport {
         Transport::Matrix(m) => Some(m),
-        Transport::Rows(_) => None,
+        Transport::Rows(_) | Transport::Transposed(_) => None,
     };
     let need = |name: &str| {
         matrix.ok_or_else(|| {
@@ -252,9 +260,10 @@ pub fn make_solver<'a>(
     };
     Ok(match kind {
         SolverKind::Jacobi => Box::new(jacobi::Jacobi::new(system, need("jacobi")?)),
-        SolverKind::GaussSeidel => {
-            Box::new(gauss_seidel::GaussSeidel::new(system, need("gauss-seidel")?))
-        }
+        SolverKind::GaussSeidel => Box::new(gauss_seidel::GaussSeidel::new(
+            system,
+            need("gauss-seidel")?,
+        )),
         SolverKind::Series => Box::new(series::NeumannSeries::new(system, need("series")?)),
         SolverKind::Progressive => Box::new(progressive::Progressive::new(system, transport)),
     })
@@ -271,7 +280,9 @@ pub fn run(
     if solver.residual() < stop.tolerance {
         return history;
     }
-    let limit = stop.max_iterations.unwrap_or_else(|| solver.default_max_steps());
+    let limit = stop
+        .max_iterations
+        .unwrap_or_else(|| solver.default_max_steps());
     for _ in 0..limit {
         let p = solver.step();
         on_step(&p);

@@ -5,8 +5,9 @@
 //! channels) shoots it: every element j receives irradiance `ΔH_j = F_ji Δb_i`, and its
 //! radiosity and unshot radiosity grow by `ρ_j ΔH_j`.
 //!
-//! * With a stored matrix, `F_ji` is read from column i: this is exact Southwell
-//!   relaxation of the very system the gathering solvers solve, so all solvers agree.
+//! * With a stored matrix, `F_ji` is read from column i (contiguously when the matrix is
+//!   given transposed, [`Transport::Transposed`]): this is exact Southwell relaxation of
+//!   the very system the gathering solvers solve, so all solvers agree.
 //! * Without one, only row i is computed (a hemicube or ray-cast row from the shooter)
 //!   and reciprocity gives the column, `F_ji = F_ij A_i / A_j`. Then F is never stored,
 //!   and each shot distributes exactly the energy its row sum lets through. This is the
@@ -73,7 +74,13 @@ impl<'a> Progressive<'a> {
     fn fraction(&self, unshot_power: Rgb) -> f64 {
         let e = self.system.emitted_power();
         (0..3)
-            .map(|c| if e.0[c] > 0.0 { unshot_power.0[c] / e.0[c] } else { 0.0 })
+            .map(|c| {
+                if e.0[c] > 0.0 {
+                    unshot_power.0[c] / e.0[c]
+                } else {
+                    0.0
+                }
+            })
             .fold(0.0, f64::max)
     }
 
@@ -115,6 +122,10 @@ impl Solver for Progressive<'_> {
             Transport::Matrix(m) => {
                 self.row.clear();
                 self.row.extend((0..n).map(|j| m.get(j, i)));
+            }
+            Transport::Transposed(t) => {
+                self.row.clear();
+                self.row.extend_from_slice(t.row(i));
             }
             Transport::Rows(_) => {
                 self.transport.row_into(i, &mut self.row, n);
