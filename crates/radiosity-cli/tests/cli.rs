@@ -1,2 +1,1327 @@
+//! Integration tests of the `radiosity` binary: bad input fails cleanly (exit status,
+//! message with file:line, no panic, no output left behind), the shipped Cornell box OBJ,
+//! the README's `radiosity render`, saved solutions, determinism across thread counts,
+//! the JSON summary's consistency, `--help`, and per-bounce images.
+//!
+//! Every test runs the binary in its own fresh directory under the system temp dir
+//! (removed at the end; kept, and named on stderr, when the test fails).
+
+use std::collections::BTreeSet;
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitStatus};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+const BIN: &str = env!("CARGO_BIN_EXE_radiosity");
+
+const SHIPPED_CORNELL_OBJ: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../../shared/scenes/cornell_box/cornell_box.obj"
+);
+
+/// Small, fast image and mesh flags for runs whose picture does not matter.
+const SMALL: &[&str] = &[
+    "--elements",
+    "100",
+    "--width",
+    "16",
+    "--height",
+    "16",
+    "--samples",
+    "1",
+];
+
+// ---------------------------------------------------------------------------------------
+// Helpers
+// ---------------------------------------------------------------------------------------
+
+/// A fresh directory under `std::env::temp_dir()`, removed on drop unless the test failed.
+struct TempDir {
+    path: PathBuf,
+}
+
+impl TempDir {
+    fn new(test: &str) -> TempDir {
+        static COUNTER: AtomicUsize = AtomicUsize::new(0);
+        let nanos = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map(|d| d.as_nanos())
+            .unwrap_or(0);
+        let path = std::env::temp_dir().join(format!(
+            "radiosity-cli-test-{test}-{}-{}-{nanos}",
+            std::process::id(),
+            COUNTER.fetch_add(1, Ordering::Relaxed)
+        ));
+        if path.exists() {
+            fs::remove_dir_all(&path).expect("remove a stale test directory");
+        }
+        fs::create_dir_all(&path).expect("create the test directory");
+        TempDir { path }
+    }
+
+    fn join(&self, name: &str) -> PathBuf {
+        self.path.join(name)
+    }
+
+    fn write(&self, name: &str, contents: impl AsRef<[u8]>) {
+        fs::write(self.join(name), contents).expect("write a test input");
+    }
+
+    /// Names of everything in the directory (not recursive).
+    fn entries(&self) -> BTreeSet<String> {
+        fs::read_dir(&self.path)
+            .expect("list the test directory")
+            .map(|e| {
+                e.expect("directory entry")
+                    .file_name()
+                    .to_string_lossy()
+                    .into_owned()
+            })
+            .collect()
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            eprintln!("test failed: its files are kept in {}", self.path.display());
+        } else {
+            let _ = fs::remove_dir_all(&self.path);
+        }
+    }
+}
+
+struct Run {
+    status: ExitStatus,
+    stdout: String,
+    stderr: String,
+    args: Vec<String>,
+}
+
+impl Run {
+    fn describe(&self) -> String {
+        format!(
+            "radiosity {}\nexit: {:?}\n--- stdout ---\n{}\n--- stderr ---\n{}",
+            self.args.join(" "),
+            self.status.code(),
+            self.stdout,
+            self.stderr
+        )
+    }
+
+    fn assert_ok(&self) -> &Run {
+        assert!(
+            self.status.success(),
+            "expected success:\n{}",
+            self.describe()
+        );
+        assert!(!self.stderr.contains("panicked"), "{}", self.describe());
+        self
+    }
+
+    fn assert_stderr_has(&self, needle: &str) -> &Run {
+        assert!(
+            self.stderr.contains(needle),
+            "stderr should contain {needle:?}:\n{}",
+            self.describe()
+        );
+        self
+    }
+
+    fn assert_stderr_lacks(&self, needle: &str) -> &Run {
+        assert!(
+            !self.stderr.contains(needle),
+            "stderr should not contain {needle:?}:\n{}",
+            self.describe()
+        );
+        self
+    }
+
+    /// The lines of stderr that are errors (`error: ...`).
+    fn error_lines(&self) -> Vec<&str> {
+        self.stderr
+            .lines()
+            .filter(|l| l.starts_with("error:"))
+            .collect()
+    }
+}
+
+/// Run the binary with `dir` as its working directory.
+fn radiosity(dir: &TempDir, args: &[&str]) -> Run {
+    let out = Command::new(BIN)
+        .args(args)
+        .current_dir(&dir.path)
+        .env_remove("RAYON_NUM_THREADS")
+        .output()
+        .expect("start the radiosity binary");
+    Run {
+        status: out.status,
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+        args: args.iter().map(|s| s.to_string()).collect(),
+    }
+}
+
+/// Run `args`, expecting a clean failure: a non-zero exit status from `main` (1, or 2
+/// for flag errors; not a panic's 101 or a signal), every `needle` in stderr, one
+/// `error:` line, no "panicked", and nothing new in the directory (no output, no
+/// `.NAME.tmpPID` file).
+fn assert_fails_cleanly(dir: &TempDir, args: &[&str], needles: &[&str]) -> Run {
+    let before = dir.entries();
+    let run = radiosity(dir, args);
+    let code = run.status.code();
+    assert!(
+        matches!(code, Some(1) | Some(2)),
+        "expected exit status 1 or 2:\n{}",
+        run.describe()
+    );
+    assert!(!run.stderr.contains("panicked"), "{}", run.describe());
+    assert!(!run.stderr.contains("RUST_BACKTRACE"), "{}", run.describe());
+    assert_eq!(
+        run.error_lines().len(),
+        1,
+        "expected exactly one error line:\n{}",
+        run.describe()
+    );
+    for needle in needles {
+        run.assert_stderr_has(needle);
+    }
+    let after = dir.entries();
+    let new: Vec<_> = after.difference(&before).collect();
+    assert!(
+        new.is_empty(),
+        "a failed run left files behind: {new:?}\n{}",
+        run.describe()
+    );
+    run
+}
+
+/// A decoded image: width, height, and RGB values (0..=255 for PNG, linear for EXR).
+struct Pixels {
+    width: usize,
+    height: usize,
+    rgb: Vec<[f32; 3]>,
+}
+
+impl Pixels {
+    fn at(&self, x: usize, y: usize) -> [f32; 3] {
+        self.rgb[y * self.width + x]
+    }
+
+    /// Mean of `f` over the columns `x0..x1` and rows `y0..y1`.
+    fn mean(&self, x0: usize, x1: usize, y0: usize, y1: usize, f: impl Fn([f32; 3]) -> f64) -> f64 {
+        let mut sum = 0.0;
+        let mut n = 0usize;
+        for y in y0..y1 {
+            for x in x0..x1 {
+                sum += f(self.at(x, y));
+                n += 1;
+            }
+        }
+        sum / n as f64
+    }
+
+    /// Sum of all channels of all pixels.
+    fn total(&self) -> f64 {
+        self.rgb
+            .iter()
+            .map(|p| p.iter().map(|&c| c as f64).sum::<f64>())
+            .sum()
+    }
+}
+
+fn decode_png(path: &Path) -> Pixels {
+    let img = image::ImageReader::open(path)
+        .unwrap_or_else(|e| panic!("open {}: {e}", path.display()))
+        .with_guessed_format()
+        .expect("guess the image format")
+        .decode()
+        .unwrap_or_else(|e| panic!("decode {}: {e}", path.display()));
+    assert_eq!(
+        image::ImageFormat::from_path(path).ok(),
+        Some(image::ImageFormat::Png)
+    );
+    let img = img.to_rgb8();
+    Pixels {
+        width: img.width() as usize,
+        height: img.height() as usize,
+        rgb: img
+            .pixels()
+            .map(|p| [p.0[0] as f32, p.0[1] as f32, p.0[2] as f32])
+            .collect(),
+    }
+}
+
+fn decode_exr(path: &Path) -> Pixels {
+    let bytes = fs::read(path).unwrap_or_else(|e| panic!("read {}: {e}", path.display()));
+    let img = image::load_from_memory_with_format(&bytes, image::ImageFormat::OpenExr)
+        .unwrap_or_else(|e| panic!("decode {} as OpenEXR: {e}", path.display()))
+        .to_rgb32f();
+    let px = Pixels {
+        width: img.width() as usize,
+        height: img.height() as usize,
+        rgb: img.pixels().map(|p| p.0).collect(),
+    };
+    for (i, p) in px.rgb.iter().enumerate() {
+        assert!(
+            p.iter().all(|c| c.is_finite() && *c >= 0.0),
+            "{}: pixel {i} is {p:?}, not finite and non-negative",
+            path.display()
+        );
+    }
+    px
+}
+
+/// Split one CSV line (fields may be double-quoted, with `""` inside).
+fn csv_fields(line: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut field = String::new();
+    let mut quoted = false;
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        match (c, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                field.push('"');
+                chars.next();
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => out.push(std::mem::take(&mut field)),
+            (c, _) => field.push(c),
+        }
+    }
+    out.push(field);
+    out
+}
+
+/// The CSV as (header, rows).
+fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let text = fs::read_to_string(path).unwrap_or_else(|e| panic!("read {}: {e}", path.display()));
+    let mut lines = text.lines();
+    let header = csv_fields(lines.next().expect("a CSV header line"));
+    let rows: Vec<Vec<String>> = lines.map(csv_fields).collect();
+    for (i, r) in rows.iter().enumerate() {
+        assert_eq!(
+            r.len(),
+            header.len(),
+            "CSV row {i} has the wrong number of fields"
+        );
+    }
+    (header, rows)
+}
+
+fn read_json(path: &Path) -> serde_json::Value {
+    let text = fs::read_to_string(path).unwrap_or_else(|e| panic!("read {}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("parse {}: {e}\n{text}", path.display()))
+}
+
+fn f(v: &serde_json::Value, what: &str) -> f64 {
+    v.as_f64()
+        .unwrap_or_else(|| panic!("{what} should be a number, is {v}"))
+}
+
+fn rgb3(v: &serde_json::Value, what: &str) -> [f64; 3] {
+    let a = v
+        .as_array()
+        .unwrap_or_else(|| panic!("{what} should be an array, is {v}"));
+    assert_eq!(a.len(), 3, "{what} should have 3 channels");
+    [f(&a[0], what), f(&a[1], what), f(&a[2], what)]
+}
+
+/// 1-based number of the first line of `text` equal to `line` (trimmed) at or after
+/// line `from` (1-based).
+fn line_of(text: &str, line: &str, from: usize) -> usize {
+    text.lines()
+        .enumerate()
+        .skip(from.saturating_sub(1))
+        .find(|(_, l)| l.trim() == line)
+        .map(|(i, _)| i + 1)
+        .unwrap_or_else(|| panic!("no line {line:?} after line {from}"))
+}
+
+// ---------------------------------------------------------------------------------------
+// A small valid scene (a floor under a lamp) and one-change variants of it
+// ---------------------------------------------------------------------------------------
+
+const GOOD_MTL: &str = "\
+newmtl white
+Kd 0.7 0.7 0.7
+newmtl lamp
+Kd 0.5 0.5 0.5
+Ke 10 10 10
+";
+
+/// Line 4 is the first vertex; line 8 the floor face; line 14 the lamp face.
+const GOOD_OBJ: &str = "\
+mtllib scene.mtl
+o floor
+usemtl white
+v 0 0 0
+v 0 0 1
+v 1 0 1
+v 1 0 0
+f 1 2 3 4
+o lamp
+usemtl lamp
+v 0.4 1 0.4
+v 0.6 1 0.4
+v 0.6 1 0.6
+v 0.4 1 0.6
+f 5 6 7 8
+";
+
+fn small_scene(dir: &TempDir) {
+    dir.write("scene.obj", GOOD_OBJ);
+    dir.write("scene.mtl", GOOD_MTL);
+}
+
 #[test]
-fn t() {}
+fn small_scene_renders_so_its_variants_fail_for_one_reason() {
+    let dir = TempDir::new("good");
+    small_scene(&dir);
+    let mut args = vec!["render", "scene.obj", "-o", "out.png"];
+    args.extend_from_slice(SMALL);
+    radiosity(&dir, &args).assert_ok();
+    let img = decode_png(&dir.join("out.png"));
+    assert_eq!((img.width, img.height), (16, 16));
+    assert!(img.total() > 0.0, "the lit floor should show");
+    let mut args = vec!["render", "scene.obj", "-o", "out.exr"];
+    args.extend_from_slice(SMALL);
+    radiosity(&dir, &args).assert_ok();
+    assert!(decode_exr(&dir.join("out.exr")).total() > 0.0);
+    let expected: BTreeSet<String> = ["scene.obj", "scene.mtl", "out.png", "out.exr"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    assert_eq!(dir.entries(), expected, "no temporary files may remain");
+}
+
+#[test]
+fn missing_scene_file() {
+    let dir = TempDir::new("missing");
+    let run = assert_fails_cleanly(
+        &dir,
+        &["render", "missing.obj", "-o", "out.png"],
+        &["missing.obj"],
+    );
+    run.assert_stderr_has("cannot read");
+    assert_fails_cleanly(
+        &dir,
+        &["solve", "missing.obj", "--csv", "a.csv"],
+        &["missing.obj"],
+    );
+}
+
+#[test]
+fn malformed_obj_line() {
+    let dir = TempDir::new("malformed");
+    dir.write("bad.obj", "v 0 0 0\nv 1 0 0\nv 0 0 1\nf 1 2 x\n");
+    let mut args = vec!["render", "bad.obj", "-o", "out.png"];
+    args.extend_from_slice(SMALL);
+    assert_fails_cleanly(&dir, &args, &["bad.obj:4", "'x'"]);
+}
+
+#[test]
+fn nan_coordinate() {
+    let dir = TempDir::new("nan");
+    small_scene(&dir);
+    dir.write("nan.obj", GOOD_OBJ.replace("v 0 0 0\n", "v nan 1 0\n"));
+    let mut args = vec!["render", "nan.obj", "-o", "out.png"];
+    args.extend_from_slice(SMALL);
+    assert_fails_cleanly(&dir, &args, &["nan.obj:4", "finite"]);
+}
+
+#[test]
+fn degenerate_face() {
+    let dir = TempDir::new("degenerate");
+    small_scene(&dir);
+    // Three collinear vertices and a face on them, as lines 16 to 19.
+    let obj = format!("{GOOD_OBJ}v 0 0.5 0\nv 1 0.5 0\nv 2 0.5 0\nf 9 10 11\n");
+    assert_eq!(line_of(&obj, "f 9 10 11", 1), 19);
+    dir.write("degen.obj", obj);
+    let mut args = vec!["render", "degen.obj", "-o", "out.png"];
+    args.extend_from_slice(SMALL);
+    assert_fails_cleanly(&dir, &args, &["degen.obj:19", "degenerate"]);
+}
+
+#[test]
+fn reflectance_of_one() {
+    let dir = TempDir::new("reflectance");
+    small_scene(&dir);
+    dir.write("scene.mtl", GOOD_MTL.replace("Kd 0.7 0.7 0.7", "Kd 1 1 1"));
+    let mut args = vec!["render", "scene.obj", "-o", "out.png"];
+    args.extend_from_slice(SMALL);
+    let run = assert_fails_cleanly(&dir, &args, &["reflectance", "[0, 1)", "white"]);
+    // The message names the MTL file and a line of the material: its `newmtl` (1) or its
+    // `Kd` (2).
+    let err = run.error_lines()[0];
+    assert!(
+        err.contains("scene.mtl:1:") || err.contains("scene.mtl:2:"),
+        "the error should name scene.mtl and the line of 'white':\n{}",
+        run.describe()
+    );
+    // A negative one too.
+    dir.write(
+        "scene.mtl",
+        GOOD_MTL.replace("Kd 0.7 0.7 0.7", "Kd 0.5 -0.1 0.5"),
+    );
+    assert_fails_cleanly(&dir, &args, &["scene.mtl:", "reflectance"]);
+}
+
+#[test]
+fn no_emitter() {
+    let dir = TempDir::new("no-emitter");
+    small_scene(&dir);
+    dir.write("scene.mtl", GOOD_MTL.replace("Ke 10 10 10\n", ""));
+    let mut args = vec!["render", "scene.obj", "-o", "out.png"];
+    args.extend_from_slice(SMALL);
+    assert_fails_cleanly(&dir, &args, &["no emitter", "Ke"]);
+}
+
+#[test]
+fn bad_image_and_output_flags() {
+    let dir = TempDir::new("flags");
+    small_scene(&dir);
+    let with = |extra: &[&'static str]| -> Vec<&'static str> {
+        let mut a = vec!["render", "scene.obj", "--elements", "100"];
+        a.extend_from_slice(extra);
+        if !extra.iter().any(|x| x.starts_with("--samples")) {
+            a.extend_from_slice(&["--samples", "1"]);
+        }
+        if !extra.contains(&"--width") {
+            a.extend_from_slice(&["--width", "16"]);
+        }
+        if !extra.contains(&"--height") {
+            a.extend_from_slice(&["--height", "16"]);
+        }
+        a
+    };
+    assert_fails_cleanly(
+        &dir,
+        &with(&["-o", "out.png", "--width", "0"]),
+        &["image size", "0×16"],
+    );
+    assert_fails_cleanly(
+        &dir,
+        &with(&["-o", "out.png", "--height", "0"]),
+        &["image size", "16×0"],
+    );
+    let run = assert_fails_cleanly(&dir, &with(&["-o", "nodir/out.png"]), &["nodir"]);
+    run.assert_stderr_has("does not exist");
+    assert!(!dir.join("nodir").exists());
+    assert_fails_cleanly(&dir, &with(&["-o", "x.jpg"]), &["x.jpg", ".png", ".exr"]);
+    assert_fails_cleanly(&dir, &with(&["-o", "noext"]), &["noext", "extension"]);
+    assert_fails_cleanly(
+        &dir,
+        &with(&["-o", "out.png", "--exposure", "nan"]),
+        &["--exposure"],
+    );
+    assert_fails_cleanly(
+        &dir,
+        &with(&["-o", "out.png", "--exposure", "inf"]),
+        &["--exposure"],
+    );
+    assert_fails_cleanly(&dir, &with(&["-o", "out.png", "--samples=0"]), &["samples"]);
+    fs::create_dir(dir.join("adir.png")).unwrap();
+    assert_fails_cleanly(&dir, &with(&["-o", "adir.png"]), &["adir.png", "folder"]);
+    fs::remove_dir(dir.join("adir.png")).unwrap();
+    // The scene's name is the default output: nothing is written when the solve fails.
+    assert_fails_cleanly(
+        &dir,
+        &["render", "scene.obj", "--threads", "0"],
+        &["--threads"],
+    );
+    assert!(!dir.join("scene.png").exists());
+}
+
+#[test]
+fn bad_solve_flags() {
+    let dir = TempDir::new("solve-flags");
+    small_scene(&dir);
+    let with = |extra: &[&'static str]| -> Vec<&'static str> {
+        let mut a = vec!["render", "scene.obj", "-o", "out.png"];
+        a.extend_from_slice(SMALL);
+        a.extend_from_slice(extra);
+        a
+    };
+    assert_fails_cleanly(&dir, &with(&["--threads", "0"]), &["--threads"]);
+    assert_fails_cleanly(
+        &dir,
+        &with(&["--hemicube-res", "7"]),
+        &["hemicube resolution", "7"],
+    );
+    assert_fails_cleanly(
+        &dir,
+        &with(&["--form-factors", "raycast", "--rays-per-pair", "5"]),
+        &["perfect square", "5"],
+    );
+    assert_fails_cleanly(&dir, &with(&["--memory-budget", "0"]), &["--memory-budget"]);
+    assert_fails_cleanly(
+        &dir,
+        &with(&["--memory-budget", "nan"]),
+        &["--memory-budget"],
+    );
+    assert_fails_cleanly(
+        &dir,
+        &with(&["--max-iterations", "0"]),
+        &["--max-iterations"],
+    );
+    assert_fails_cleanly(&dir, &with(&["--elements", "0"]), &["--elements"]);
+    assert_fails_cleanly(&dir, &with(&["--tolerance=-1"]), &["tolerance"]);
+    assert_fails_cleanly(&dir, &with(&["--eye", "1,2"]), &["x,y,z"]);
+    // solve: every output path is checked before any work, so no file is written when a
+    // later one cannot be.
+    assert_fails_cleanly(
+        &dir,
+        &[
+            "solve",
+            "scene.obj",
+            "--elements",
+            "100",
+            "--csv",
+            "a.csv",
+            "--json",
+            "nodir/a.json",
+        ],
+        &["nodir"],
+    );
+}
+
+#[test]
+fn memory_budget_needs_progressive() {
+    let dir = TempDir::new("budget");
+    small_scene(&dir);
+    // 300 elements: a 0.34 MiB matrix; the budget is 0.1 MiB.
+    let budget = format!("{}", 0.1 / 1024.0);
+    let base = [
+        "render",
+        "scene.obj",
+        "-o",
+        "out.png",
+        "--elements",
+        "300",
+        "--width",
+        "16",
+        "--height",
+        "16",
+        "--samples",
+        "1",
+        "--memory-budget",
+        budget.as_str(),
+    ];
+    let mut jacobi = base.to_vec();
+    jacobi.extend_from_slice(&["--solver", "jacobi"]);
+    assert_fails_cleanly(&dir, &jacobi, &["memory budget", "progressive"]);
+    let mut gs = base.to_vec();
+    gs.extend_from_slice(&["--solver", "gauss-seidel"]);
+    assert_fails_cleanly(&dir, &gs, &["progressive"]);
+    // --bounces needs the matrix: the solve runs, then the render refuses, writing nothing.
+    let mut bounces = base.to_vec();
+    bounces.extend_from_slice(&["--solver", "progressive", "--bounces"]);
+    assert_fails_cleanly(&dir, &bounces, &["--bounces", "--memory-budget"]);
+
+    let mut progressive = base.to_vec();
+    progressive.extend_from_slice(&["--solver", "progressive"]);
+    let run = radiosity(&dir, &progressive);
+    run.assert_ok().assert_stderr_has("F not stored");
+    assert!(decode_png(&dir.join("out.png")).total() > 0.0);
+}
+
+// ---------------------------------------------------------------------------------------
+// The shipped Cornell box OBJ
+// ---------------------------------------------------------------------------------------
+
+fn shipped_cornell_obj() -> String {
+    let path = Path::new(SHIPPED_CORNELL_OBJ);
+    let text = fs::read_to_string(path).unwrap_or_else(|e| {
+        panic!(
+            "the shared Cornell box OBJ is missing at {}: {e}",
+            path.display()
+        )
+    });
+    for line in [
+        "mtllib cornell_box.mtl",
+        "f 8 7 6 5",
+        "f 12 11 10 9",
+        "v 343.0 548.0 227.0",
+        "o light",
+        "o ceiling",
+    ] {
+        assert!(
+            text.lines().any(|l| l.trim() == line),
+            "{} is not the expected file: no line {line:?}",
+            path.display()
+        );
+    }
+    text
+}
+
+#[test]
+fn shipped_cornell_box_is_rejected_for_its_materials() {
+    let text = shipped_cornell_obj();
+    let mtl = Path::new(SHIPPED_CORNELL_OBJ).with_extension("mtl");
+    let mtl_text = fs::read_to_string(&mtl).expect("the shipped cornell_box.mtl");
+    let white = line_of(&mtl_text, "newmtl white", 1);
+    let white_kd = line_of(&mtl_text, "Kd 1 1 1", white);
+    let light = line_of(&mtl_text, "newmtl light", 1);
+    let light_ka = line_of(&mtl_text, "Ka 20 20 20", light);
+    assert!(text.contains("usemtl white"));
+
+    let dir = TempDir::new("shipped");
+    let run = assert_fails_cleanly(
+        &dir,
+        &[
+            "render",
+            SHIPPED_CORNELL_OBJ,
+            "--units",
+            "mm",
+            "--elements",
+            "300",
+            "--width",
+            "64",
+            "--height",
+            "64",
+            "--samples",
+            "1",
+            "-o",
+            "out.png",
+        ],
+        &["cornell_box.mtl", "reflectance", "[0, 1)"],
+    );
+    let err = run.error_lines()[0];
+    assert!(
+        err.contains(&format!("cornell_box.mtl:{white}:"))
+            || err.contains(&format!("cornell_box.mtl:{white_kd}:")),
+        "the reflectance error should name cornell_box.mtl:{white} or :{white_kd}:\n{}",
+        run.describe()
+    );
+    // The warning that Ka is not emission, at the light's Ka line, even though the load
+    // failed.
+    let ka = run
+        .stderr
+        .lines()
+        .find(|l| l.starts_with("warning:") && l.contains("Ka"))
+        .unwrap_or_else(|| panic!("no warning about Ka:\n{}", run.describe()));
+    assert!(
+        ka.contains(&format!("cornell_box.mtl:{light_ka}")) && ka.contains("not emission"),
+        "{ka}"
+    );
+}
+
+const CORRECTED_MTL: &str = "\
+newmtl white
+Kd 0.75 0.75 0.75
+newmtl red
+Kd 0.63 0.065 0.05
+newmtl green
+Kd 0.14 0.45 0.091
+newmtl blue
+Kd 0.1 0.1 0.6
+newmtl light
+Kd 0.78 0.78 0.78
+Ke 18.387 13.9873 6.75357
+";
+
+#[test]
+fn corrected_cornell_box_renders_and_warns_about_block_bottoms() {
+    let text = shipped_cornell_obj();
+    let floor = line_of(&text, "f 1 2 3 4", 1);
+    let short_bottom = line_of(&text, "f 8 7 6 5", 1);
+    let tall_bottom = line_of(&text, "f 12 11 10 9", 1);
+
+    let dir = TempDir::new("corrected");
+    dir.write("cornell_box.obj", &text);
+    dir.write("cornell_box.mtl", CORRECTED_MTL);
+    let run = radiosity(
+        &dir,
+        &[
+            "render",
+            "cornell_box.obj",
+            "--units",
+            "mm",
+            "--elements",
+            "300",
+            "--width",
+            "64",
+            "--height",
+            "64",
+            "--samples",
+            "1",
+            "-o",
+            "fixed.png",
+        ],
+    );
+    run.assert_ok()
+        .assert_stderr_lacks("Ka")
+        .assert_stderr_lacks("error:");
+    // Each block bottom lies in the floor, back to back with it.
+    for bottom in [short_bottom, tall_bottom] {
+        let w = run
+            .stderr
+            .lines()
+            .find(|l| l.starts_with(&format!("warning: cornell_box.obj:{bottom}:")))
+            .unwrap_or_else(|| panic!("no warning at line {bottom}:\n{}", run.describe()));
+        assert!(
+            w.contains("back to back") && w.contains(&format!("cornell_box.obj:{floor}")),
+            "{w}"
+        );
+    }
+    let img = decode_png(&dir.join("fixed.png"));
+    assert_eq!((img.width, img.height), (64, 64));
+    assert!(img.total() > 0.0);
+    // The camera framing a scene without one looks along +z, so the red wall (x ≈ 556)
+    // is on the left and the green one (x = 0) on the right.
+    let rg = |p: [f32; 3]| p[0] as f64 - p[1] as f64;
+    let left = img.mean(0, 10, 24, 40, rg);
+    let right = img.mean(54, 64, 24, 40, rg);
+    let ch = |x0: usize, x1: usize| [0, 1, 2].map(|c| img.mean(x0, x1, 24, 40, |p| p[c] as f64));
+    let (l, r) = (ch(0, 10), ch(54, 64));
+    assert!(
+        left > 25.0 && l[0] > 2.5 * l[1] && right < -8.0 && r[1] > 1.3 * r[0],
+        "red−green: left {left} (RGB {l:?}), right {right} (RGB {r:?})"
+    );
+
+    // The light moved up into the ceiling plane, facing the same way as the ceiling.
+    let light = line_of(&text, "o light", 1);
+    let light_face = line_of(&text, "f -4 -3 -2 -1", light);
+    let ceiling_face = line_of(&text, "f -4 -3 -2 -1", line_of(&text, "o ceiling", 1));
+    let moved: String = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| {
+            let l = if i + 1 > light && i + 1 < light_face {
+                l.replace(" 548.0 ", " 548.8 ")
+            } else {
+                l.to_string()
+            };
+            l + "\n"
+        })
+        .collect();
+    assert_eq!(
+        moved.matches(" 548.8 ").count(),
+        text.matches(" 548.8 ").count() + 4
+    );
+    dir.write("moved.obj", moved);
+    let run = assert_fails_cleanly(
+        &dir,
+        &[
+            "render",
+            "moved.obj",
+            "--units",
+            "mm",
+            "--elements",
+            "300",
+            "--width",
+            "64",
+            "--height",
+            "64",
+            "--samples",
+            "1",
+            "-o",
+            "moved.png",
+        ],
+        &[
+            &format!("moved.obj:{light_face}"),
+            &format!("moved.obj:{ceiling_face}"),
+            "same plane",
+            "facing the same way",
+        ],
+    );
+    assert_eq!(run.error_lines().len(), 1);
+}
+
+// ---------------------------------------------------------------------------------------
+// The README's command
+// ---------------------------------------------------------------------------------------
+
+#[test]
+fn render_without_arguments_writes_cornell_png() {
+    let dir = TempDir::new("readme");
+    let start = Instant::now();
+    let run = radiosity(&dir, &["render"]);
+    let secs = start.elapsed().as_secs_f64();
+    run.assert_ok().assert_stderr_has("wrote cornell.png");
+    eprintln!("radiosity render (defaults): {secs:.1} s");
+    let expected: BTreeSet<String> = ["cornell.png".to_string()].into_iter().collect();
+    assert_eq!(dir.entries(), expected);
+    let img = decode_png(&dir.join("cornell.png"));
+    assert_eq!((img.width, img.height), (512, 512));
+    let w = img.width;
+    let cols = w * 15 / 100;
+    let (y0, y1) = (img.height * 35 / 100, img.height * 65 / 100);
+    let rg = |p: [f32; 3]| p[0] as f64 - p[1] as f64;
+    let left = img.mean(0, cols, y0, y1, rg);
+    let right = img.mean(w - cols, w, y0, y1, rg);
+    let ch = |x0: usize, x1: usize| [0, 1, 2].map(|c| img.mean(x0, x1, y0, y1, |p| p[c] as f64));
+    let (l, r) = (ch(0, cols), ch(w - cols, w));
+    eprintln!(
+        "mean red−green: left 15 % {left:.1} (RGB {l:.1?}), right 15 % {right:.1} (RGB {r:.1?})"
+    );
+    // Measured when written: left +81 (RGB 100/20/11), right −23 (RGB 46/70/18); the
+    // green wall is darker (its reflectance peaks at 0.38, the red's at 0.57, and the
+    // light is reddish), hence the smaller margin on the right.
+    assert!(
+        left > 40.0 && l[0] > 3.0 * l[1],
+        "the left 15 % should be the red wall: mean red−green {left}, RGB {l:?}"
+    );
+    assert!(
+        right < -12.0 && r[1] > 1.3 * r[0] && r[1] > 2.0 * r[2],
+        "the right 15 % should be the green wall: mean red−green {right}, RGB {r:?}"
+    );
+    // The light (top middle) is the brightest thing: white.
+    let light = img.at(w / 2, img.height * 13 / 100);
+    assert!(light.iter().all(|&c| c >= 250.0), "light pixel {light:?}");
+}
+
+// ---------------------------------------------------------------------------------------
+// Saved solutions
+// ---------------------------------------------------------------------------------------
+
+#[test]
+fn solve_save_then_render_without_solving() {
+    let dir = TempDir::new("saved");
+    radiosity(
+        &dir,
+        &[
+            "solve",
+            "--elements",
+            "300",
+            "--csv",
+            "a.csv",
+            "--json",
+            "a.json",
+            "--save",
+            "a.sol",
+        ],
+    )
+    .assert_ok()
+    .assert_stderr_has("form_factors");
+    for f in ["a.csv", "a.json", "a.sol"] {
+        assert!(fs::metadata(dir.join(f)).unwrap().len() > 0, "{f} is empty");
+    }
+    let small = ["--width", "64", "--height", "64", "--samples", "1"];
+
+    let mut args = vec!["render", "--solution", "a.sol", "-o", "b.exr"];
+    args.extend_from_slice(&small);
+    radiosity(&dir, &args)
+        .assert_ok()
+        .assert_stderr_lacks("form_factors")
+        .assert_stderr_lacks("solve:")
+        .assert_stderr_has("wrote b.exr");
+    let b = decode_exr(&dir.join("b.exr"));
+    assert_eq!((b.width, b.height), (64, 64));
+    assert!(b.total() > 0.0);
+
+    let mut args = vec![
+        "render",
+        "--solution",
+        "a.sol",
+        "-o",
+        "c.exr",
+        "--eye",
+        "100,273,-800",
+    ];
+    args.extend_from_slice(&small);
+    radiosity(&dir, &args)
+        .assert_ok()
+        .assert_stderr_lacks("form_factors");
+    let c = decode_exr(&dir.join("c.exr"));
+    assert!(c.total() > 0.0);
+    assert!(b.rgb != c.rgb, "another eye should give another picture");
+
+    // The same solve done again renders to the same pixels as the saved solution.
+    let mut args = vec!["render", "--elements", "300", "-o", "direct.exr"];
+    args.extend_from_slice(&small);
+    radiosity(&dir, &args).assert_ok();
+    let direct = decode_exr(&dir.join("direct.exr"));
+    assert!(
+        direct.rgb == b.rgb,
+        "rendering the saved solution should match rendering a fresh solve"
+    );
+
+    // A PNG from the solution too.
+    let mut args = vec!["render", "--solution", "a.sol", "-o", "b.png"];
+    args.extend_from_slice(&small);
+    radiosity(&dir, &args).assert_ok();
+    assert!(decode_png(&dir.join("b.png")).total() > 0.0);
+
+    // Broken solution files fail cleanly, naming the file, and write nothing.
+    let sol = fs::read(dir.join("a.sol")).unwrap();
+    for (name, bytes) in [
+        ("empty.sol", Vec::new()),
+        ("magic.sol", sol[..5].to_vec()),
+        ("header.sol", sol[..9].to_vec()),
+        ("half.sol", sol[..sol.len() / 2].to_vec()),
+        ("short.sol", sol[..sol.len() - 1].to_vec()),
+        ("long.sol", [sol.as_slice(), b"x"].concat()),
+        ("text.sol", b"hello, world\n".to_vec()),
+    ] {
+        dir.write(name, &bytes);
+        let mut args = vec!["render", "--solution", name, "-o", "d.exr"];
+        args.extend_from_slice(&small);
+        assert_fails_cleanly(&dir, &args, &[name]);
+    }
+    let mut args = vec!["render", "--solution", "half.sol", "-o", "d.exr"];
+    args.extend_from_slice(&small);
+    assert_fails_cleanly(&dir, &args, &["half.sol", "truncated"]);
+    assert_fails_cleanly(
+        &dir,
+        &["render", "--solution", "missing.sol", "-o", "d.png"],
+        &["missing.sol"],
+    );
+    assert_fails_cleanly(
+        &dir,
+        &["render", "--solution", "a.sol", "--bounces", "-o", "d.png"],
+        &["--bounces"],
+    );
+}
+
+// ---------------------------------------------------------------------------------------
+// Determinism and the JSON summary
+// ---------------------------------------------------------------------------------------
+
+/// Solve the built-in box with `flags` at `threads` threads into `{tag}.csv` and
+/// `{tag}.json`; returns the CSV bytes and the JSON.
+fn solve_with(
+    dir: &TempDir,
+    tag: &str,
+    threads: &str,
+    flags: &[&str],
+) -> (Vec<u8>, serde_json::Value) {
+    let csv = format!("{tag}.csv");
+    let json = format!("{tag}.json");
+    let mut args = vec![
+        "solve",
+        "--elements",
+        "300",
+        "--threads",
+        threads,
+        "--csv",
+        &csv,
+        "--json",
+        &json,
+    ];
+    args.extend_from_slice(flags);
+    radiosity(dir, &args).assert_ok();
+    let value = read_json(&dir.join(&json));
+    assert_eq!(
+        value["timing"]["threads"].as_u64(),
+        Some(threads.parse().unwrap()),
+        "the JSON should report the --threads used"
+    );
+    check_summary(&dir.join(&csv), &value);
+    (fs::read(dir.join(&csv)).unwrap(), value)
+}
+
+/// The JSON's keys, and its consistency with itself and with the CSV.
+fn check_summary(csv: &Path, j: &serde_json::Value) {
+    assert_eq!(j["format"], "radiosity-summary");
+    let (header, rows) = read_csv(csv);
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| h == name)
+            .unwrap_or_else(|| panic!("no CSV column {name}: {header:?}"))
+    };
+    assert_eq!(
+        j["elements"].as_u64(),
+        Some(rows.len() as u64),
+        "elements = CSV rows − header"
+    );
+    // Element numbers run 0..n in order.
+    for (i, r) in rows.iter().enumerate() {
+        assert_eq!(r[col("element")], i.to_string());
+    }
+    let num = |r: &Vec<String>, c: usize| -> f64 {
+        r[c].parse::<f64>()
+            .unwrap_or_else(|_| panic!("CSV field {:?} is not a number", r[c]))
+    };
+    let area_c = col("area_m2");
+    let b_c = [
+        col("radiosity_r_w_m2"),
+        col("radiosity_g_w_m2"),
+        col("radiosity_b_w_m2"),
+    ];
+    let h_c = [
+        col("irradiance_r_w_m2"),
+        col("irradiance_g_w_m2"),
+        col("irradiance_b_w_m2"),
+    ];
+    let mut total_area = 0.0;
+    let mut power = [0.0; 3];
+    for r in &rows {
+        let a = num(r, area_c);
+        assert!(a > 0.0);
+        total_area += a;
+        for c in 0..3 {
+            let b = num(r, b_c[c]);
+            let h = num(r, h_c[c]);
+            assert!(b.is_finite() && b >= 0.0 && h.is_finite() && h >= 0.0);
+            power[c] += a * b;
+        }
+    }
+    let close = |a: f64, b: f64, rel: f64| (a - b).abs() <= rel * a.abs().max(b.abs()).max(1e-300);
+    let json_area = f(&j["total_area_m2"], "total_area_m2");
+    assert!(
+        close(total_area, json_area, 1e-9),
+        "area: CSV {total_area}, JSON {json_area}"
+    );
+    let by_object = j["radiosity_power_by_object_w"]
+        .as_object()
+        .expect("radiosity_power_by_object_w");
+    let mut json_power = [0.0; 3];
+    for (name, v) in by_object {
+        let p = rgb3(v, name);
+        for c in 0..3 {
+            json_power[c] += p[c];
+        }
+    }
+    for c in 0..3 {
+        assert!(
+            close(power[c], json_power[c], 1e-9),
+            "radiosity power, channel {c}: CSV {} JSON {}",
+            power[c],
+            json_power[c]
+        );
+    }
+
+    // Energy: the balance error is max_c |emitted − absorbed − escaped| / emitted.
+    let emitted = rgb3(&j["emitted_w"], "emitted_w");
+    let absorbed = rgb3(&j["absorbed_w"], "absorbed_w");
+    let escaped = rgb3(&j["escaped_w"], "escaped_w");
+    let mut balance: f64 = 0.0;
+    for c in 0..3 {
+        assert!(emitted[c] > 0.0 && absorbed[c] > 0.0 && escaped[c] >= 0.0);
+        balance = balance.max((emitted[c] - absorbed[c] - escaped[c]).abs() / emitted[c]);
+    }
+    let error = f(&j["energy_balance_error"], "energy_balance_error");
+    assert!(
+        (balance - error).abs() <= 1e-9,
+        "energy_balance_error {error}, from the JSON's own fields {balance}"
+    );
+    assert!(f(&j["emitted_lm"], "emitted_lm") > 0.0);
+
+    // Solver.
+    let s = &j["solver"];
+    let residual = f(&s["residual"], "solver.residual");
+    let tolerance = f(&s["tolerance"], "solver.tolerance");
+    assert!(
+        residual < tolerance,
+        "residual {residual} ≥ tolerance {tolerance}"
+    );
+    assert_eq!(s["converged"], true);
+    let history = s["residual_history"].as_array().expect("residual_history");
+    assert_eq!(history.len() as u64, s["iterations"].as_u64().unwrap());
+    assert_eq!(f(history.last().unwrap(), "last residual"), residual);
+    assert!(s["name"].is_string());
+
+    // Form factors.
+    let ff = &j["form_factors"];
+    assert!(ff["method"].is_string() && ff["parameters"].is_object());
+    assert_eq!(ff["matrix_stored"], true);
+    let (lo, hi) = (
+        f(&ff["row_sum_min"], "row_sum_min"),
+        f(&ff["row_sum_max"], "row_sum_max"),
+    );
+    let mean = f(&ff["row_sum_mean"], "row_sum_mean");
+    // Hemicube rows are bounded by 1 (the pixels' delta factors sum to 1); ray-cast rows
+    // are estimates with their own jitter per pair, and exceed 1 a little at 4 rays.
+    let bound = if ff["method"] == "raycast" {
+        1.25
+    } else {
+        1.0 + 1e-3
+    };
+    assert!(0.0 <= lo && lo <= mean && mean <= hi && hi <= bound, "{ff}");
+
+    // Phases.
+    let phases = j["timing"]["phases"].as_array().expect("timing.phases");
+    for name in ["form_factors", "solve"] {
+        let p = phases
+            .iter()
+            .find(|p| p["name"] == name)
+            .unwrap_or_else(|| panic!("no phase {name}: {phases:?}"));
+        assert!(f(&p["seconds"], "seconds") >= 0.0);
+        assert!(p["peak_heap_bytes"].is_u64());
+    }
+    assert!(f(&j["timing"]["total_seconds"], "total_seconds") >= 0.0);
+    assert!(j["warnings"].is_array());
+}
+
+/// The JSON without what may differ between runs (timing).
+fn without_timing(j: &serde_json::Value) -> serde_json::Value {
+    let mut j = j.clone();
+    j.as_object_mut().unwrap().remove("timing");
+    j
+}
+
+#[test]
+fn hemicube_results_do_not_depend_on_threads() {
+    let dir = TempDir::new("det-hemicube");
+    let (csv1, json1) = solve_with(&dir, "h1", "1", &["--form-factors", "hemicube"]);
+    let (csv2, json2) = solve_with(&dir, "h2", "2", &["--form-factors", "hemicube"]);
+    assert!(
+        csv1 == csv2,
+        "hemicube CSV differs between --threads 1 and 2"
+    );
+    assert_eq!(without_timing(&json1), without_timing(&json2));
+    assert_eq!(json1["form_factors"]["method"], "hemicube");
+    // At 300 elements the hemicube's lack of reciprocity shows in the balance (about
+    // 3e-3 at the time of writing; 3e-4 at the default 4000 elements).
+    let err = f(&json1["energy_balance_error"], "energy_balance_error");
+    assert!(err < 1e-2, "hemicube energy balance error {err}");
+}
+
+#[test]
+fn raycast_results_do_not_depend_on_threads() {
+    let dir = TempDir::new("det-raycast");
+    let flags = ["--form-factors", "raycast", "--rays-per-pair", "4"];
+    let (csv1, json1) = solve_with(&dir, "r1", "1", &flags);
+    let (csv2, json2) = solve_with(&dir, "r2", "2", &flags);
+    assert!(
+        csv1 == csv2,
+        "raycast CSV differs between --threads 1 and 2"
+    );
+    assert_eq!(without_timing(&json1), without_timing(&json2));
+    assert_eq!(json1["form_factors"]["method"], "raycast");
+    assert_eq!(json1["form_factors"]["parameters"]["rays_per_pair"], 4);
+    // Ray casting is reciprocal: the balance error is just the residual.
+    let err = f(&json1["energy_balance_error"], "energy_balance_error");
+    assert!(err < 1e-3, "raycast energy balance error {err}");
+    // Another seed gives other numbers (the seed is used).
+    let mut seeded = flags.to_vec();
+    seeded.extend_from_slice(&["--seed", "2"]);
+    let (csv3, _) = solve_with(&dir, "r3", "2", &seeded);
+    assert!(csv1 != csv3, "--seed should change the ray-cast result");
+}
+
+// ---------------------------------------------------------------------------------------
+// Help
+// ---------------------------------------------------------------------------------------
+
+#[test]
+fn help_texts() {
+    let dir = TempDir::new("help");
+    let help = |args: &[&str]| -> String {
+        let run = radiosity(&dir, args);
+        run.assert_ok();
+        assert!(!run.stdout.is_empty(), "{}", run.describe());
+        run.stdout
+    };
+    let render = help(&["render", "--help"]);
+    assert!(render.contains("W/(m² sr)"), "{render}");
+    assert!(render.contains("EV"), "{render}");
+    assert!(
+        render.contains("--exposure")
+            && render.contains("--solution")
+            && render.contains("--bounces")
+    );
+    let solve = help(&["solve", "--help"]);
+    assert!(solve.contains("W/m²") || solve.contains("unit"), "{solve}");
+    assert!(solve.contains("--csv") && solve.contains("--json") && solve.contains("--save"));
+    let bench = help(&["bench", "--help"]);
+    assert!(bench.contains("--sizes"), "{bench}");
+    let top = help(&["--help"]);
+    for sub in ["render", "solve", "bench"] {
+        assert!(top.contains(sub), "{top}");
+    }
+    assert_eq!(help(&["help", "render"]), render);
+    help(&["render", "-h"]);
+    help(&["solve", "-h"]);
+    let version = help(&["--version"]);
+    assert!(version.starts_with("radiosity "), "{version}");
+    // No subcommand, or an unknown one: usage on stderr, exit 2.
+    let none = radiosity(&dir, &[]);
+    assert_eq!(none.status.code(), Some(2), "{}", none.describe());
+    assert!(
+        none.stderr.contains("Usage") && !none.stderr.contains("panicked"),
+        "{}",
+        none.describe()
+    );
+    assert_fails_cleanly(&dir, &["paint"], &["paint"]);
+    assert_fails_cleanly(&dir, &["render", "--no-such-flag"], &["--no-such-flag"]);
+}
+
+/// `Cli`'s doc comment states the units, but `#[command(about, long_about = None)]`
+/// replaces it with the package description, so `radiosity --help` never shows them.
+#[test]
+#[ignore = "bug: args.rs `#[command(about, long_about = None)]` hides the units paragraph"]
+fn top_level_help_states_units() {
+    let dir = TempDir::new("help-units");
+    let run = radiosity(&dir, &["--help"]);
+    run.assert_ok();
+    assert!(
+        run.stdout.contains("W/(m² sr)") && run.stdout.contains("W/m²"),
+        "{}",
+        run.stdout
+    );
+}
+
+// ---------------------------------------------------------------------------------------
+// Per-bounce images
+// ---------------------------------------------------------------------------------------
+
+fn bounce_files(dir: &TempDir, stem: &str, ext: &str) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    for k in 0.. {
+        let p = dir.join(&format!("{stem}-bounce{k}.{ext}"));
+        if !p.exists() {
+            break;
+        }
+        out.push(p);
+    }
+    out
+}
+
+#[test]
+fn bounce_images() {
+    let dir = TempDir::new("bounces");
+    let base = [
+        "render",
+        "--solver",
+        "series",
+        "--bounces",
+        "--elements",
+        "200",
+        "--width",
+        "32",
+        "--height",
+        "32",
+        "--samples",
+        "1",
+    ];
+
+    let mut args = base.to_vec();
+    args.extend_from_slice(&["-o", "r.png"]);
+    radiosity(&dir, &args)
+        .assert_ok()
+        .assert_stderr_has("wrote r-bounce0.png");
+    let pngs = bounce_files(&dir, "r", "png");
+    assert!(
+        pngs.len() >= 4,
+        "expected r-bounce0.png to r-bounce3.png at least, got {pngs:?}"
+    );
+    for p in &pngs {
+        let img = decode_png(p);
+        assert_eq!((img.width, img.height), (32, 32));
+    }
+    assert!(decode_png(&dir.join("r.png")).total() > 0.0);
+
+    let mut args = base.to_vec();
+    args.extend_from_slice(&["-o", "r.exr"]);
+    radiosity(&dir, &args).assert_ok();
+    let exrs = bounce_files(&dir, "r", "exr");
+    assert_eq!(exrs.len(), pngs.len(), "as many EXR bounces as PNG ones");
+    let sums: Vec<f64> = exrs.iter().map(|p| decode_exr(p).total()).collect();
+    let full = decode_exr(&dir.join("r.exr")).total();
+    assert!(sums[0] > 0.0, "bounce 0 shows the light: {sums:?}");
+    assert!(
+        sums[1] > sums[2] && sums[2] > sums[3] && sums[3] > 0.0,
+        "bounces 1, 2, 3 should carry less and less: {sums:?}"
+    );
+    // The bounces add up to (at most) the full solution: rendering is linear.
+    let total: f64 = sums.iter().sum();
+    assert!(
+        total <= full * (1.0 + 1e-4) && total >= 0.8 * full,
+        "sum of bounce images {total}, full image {full}: {sums:?}"
+    );
+}

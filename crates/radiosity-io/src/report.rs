@@ -103,8 +103,8 @@ pub fn summary_json(
         let name = scene.face_object_name(o.mesh.element_face[i]).to_string();
         let p = o.solution.radiosity[i] * o.mesh.element_area[i];
         let entry = per_object.entry(name).or_insert([0.0; 3]);
-        for c in 0..3 {
-            entry[c] += p.0[c];
+        for (e, v) in entry.iter_mut().zip(p.0) {
+            *e += v;
         }
     }
     let (method, method_params) = match config.form_factors {

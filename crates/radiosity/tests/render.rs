@@ -70,7 +70,13 @@ fn pixels_hold_radiance_b_over_pi_and_the_red_wall_is_on_the_left() {
     let left = img.get(3, 50);
     let right = img.get(96, 50);
     for c in 0..3 {
-        assert!((left.0[c] - red.0[c] / std::f64::consts::PI).abs() < 1e-9, "{left:?}");
-        assert!((right.0[c] - green.0[c] / std::f64::consts::PI).abs() < 1e-9, "{right:?}");
+        assert!(
+            (left.0[c] - red.0[c] / std::f64::consts::PI).abs() < 1e-9,
+            "{left:?}"
+        );
+        assert!(
+            (right.0[c] - green.0[c] / std::f64::consts::PI).abs() < 1e-9,
+            "{right:?}"
+        );
     }
 }

@@ -277,9 +277,10 @@ fn furnace_progressive_gives_e_over_one_minus_rho_raycast() {
 
 /// Every solver on one stored F of the Cornell box (~500 elements), to 1e-8; the
 /// radiosities, and the direct solutions of the gathering and shooting systems.
-fn cornell_all_solvers(
-    method: Method,
-) -> (System, Vec<(SolverKind, Vec<Rgb>)>, Vec<Rgb>, Vec<Rgb>) {
+/// Each solver's radiosity, by solver.
+type PerSolver = Vec<(SolverKind, Vec<Rgb>)>;
+
+fn cornell_all_solvers(method: Method) -> (System, PerSolver, Vec<Rgb>, Vec<Rgb>) {
     let t0 = Instant::now();
     let scene = cornell_box();
     let (mesh, system, f) = pipeline_matrix(&scene, MeshSettings::TargetElements(500), method);

@@ -32,7 +32,7 @@ pub struct Viewport {
 /// Polygons seen edge-on (plane through the eye) produce nothing.
 pub fn rasterize_convex(poly: &[Vec3], vp: &Viewport, mut f: impl FnMut(usize, usize, f64)) {
     let k = poly.len();
-    if k < 3 || k > 32 {
+    if !(3..=32).contains(&k) {
         return;
     }
     let mut nrm = Vec3::ZERO;

@@ -194,7 +194,7 @@ fn from_view(view: usize, q: Vec3) -> Vec3 {
 impl<'a> Hemicube<'a> {
     /// Hemicube form factors at the given resolution (even, 2..=4096).
     pub fn new(geometry: &'a Geometry, mesh: &'a Mesh, resolution: usize) -> Result<Self> {
-        if resolution < 2 || resolution > 4096 || resolution % 2 != 0 {
+        if !(2..=4096).contains(&resolution) || resolution % 2 != 0 {
             return Err(Error::new(
                 ErrorKind::InvalidConfig,
                 format!(

@@ -311,10 +311,10 @@ pub struct EnergyBalance {
 pub fn energy_balance(system: &System, solution: &Solution, row_sums: &[f64]) -> EnergyBalance {
     let mut absorbed = Rgb::ZERO;
     let mut escaped = Rgb::ZERO;
-    for i in 0..system.len() {
+    for (i, &rs) in row_sums.iter().enumerate().take(system.len()) {
         let a = system.area[i];
         absorbed += (Rgb::ONE - system.reflectance[i]).mul_rgb(solution.irradiance[i]) * a;
-        escaped += solution.radiosity[i] * (a * (1.0 - row_sums[i]));
+        escaped += solution.radiosity[i] * (a * (1.0 - rs));
     }
     let emitted = system.emitted_power();
     let relative_error = (0..3)
