@@ -1398,16 +1398,12 @@ f 1 2 3
         );
     }
 
-    /// Deterministic pseudo-random numbers (SplitMix64).
-    struct Rng(u64);
+    /// Deterministic pseudo-random numbers.
+    struct Rng(radiosity::math::SplitMix64);
 
     impl Rng {
         fn next(&mut self) -> u64 {
-            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = self.0;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            z ^ (z >> 31)
+            self.0.next_u64()
         }
         fn below(&mut self, n: usize) -> usize {
             (self.next() % n.max(1) as u64) as usize
@@ -1518,7 +1514,7 @@ f 1 2 3
         let desc = parse_with(obj, &[("base.mtl", base_mtl)]).unwrap();
         assert_eq!(vertices(&desc).len(), 4);
 
-        let mut rng = Rng(0x5EED);
+        let mut rng = Rng(radiosity::math::SplitMix64(0x5EED));
         let (mut oks, mut errs) = (0, 0);
         for _ in 0..4000 {
             let obj_bytes = mutate(&mut rng, obj.as_bytes());

@@ -105,6 +105,30 @@ impl Div<f64> for Rgb {
     }
 }
 
+/// SplitMix64 (Steele, Lea & Flood 2014): a tiny, fast, well-mixed generator for
+/// reproducible jitter and test data, seeded explicitly. Not for cryptography.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SplitMix64(pub u64);
+
+impl SplitMix64 {
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        mix64(self.0)
+    }
+    /// A uniform number in [0, 1) with 53 random bits.
+    pub fn next_f64(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+}
+
+/// SplitMix64's finaliser: a bijective, well-mixed hash of 64 bits.
+pub fn mix64(mut z: u64) -> u64 {
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
 /// An axis-aligned bounding box in scene units.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Aabb {

@@ -10,6 +10,7 @@ use anyhow::Result;
 use radiosity::accel::{Bvh, Ray};
 use radiosity::formfactor::Method;
 use radiosity::geometry::MeshSettings;
+use radiosity::math::SplitMix64;
 use radiosity::pipeline::{self, scene_triangles, Config};
 use radiosity::render::{render, RenderSettings};
 use radiosity::solve::{SolverKind, StopCriteria};
@@ -123,15 +124,11 @@ fn pipeline_table(args: &BenchArgs) -> Result<()> {
     Ok(())
 }
 
-/// SplitMix64 for reproducible random rays.
-struct Rng(u64);
+/// Reproducible random points and directions.
+struct Rng(SplitMix64);
 impl Rng {
     fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+        self.0.next_f64()
     }
     fn direction(&mut self) -> Vec3 {
         let z = 2.0 * self.next() - 1.0;
@@ -150,7 +147,7 @@ fn rays(args: &BenchArgs) -> Result<()> {
     let build = t.elapsed();
     let b = scene.bounds();
     let n = args.rays;
-    let mut rng = Rng(7);
+    let mut rng = Rng(SplitMix64(7));
     // Incoherent rays: uniform origins inside the box, uniform directions; occlusion
     // rays between two uniform interior points.
     let rays: Vec<(Ray, Vec3)> = (0..n)

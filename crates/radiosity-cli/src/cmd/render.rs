@@ -69,15 +69,9 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             radiosity_io::solution::load(&bytes).with_context(|| format!("{}", sol.display()))?;
         let scene = Scene::build(&saved.scene)?;
         let mesh = Mesh::build(scene.geometry(), saved.mesh)?;
-        if mesh.len() as u64 != saved.element_count {
-            bail!(
-                "{}: the saved solution has {} elements but its scene meshes to {}; it was \
-                     written by another version",
-                sol.display(),
-                saved.element_count,
-                mesh.len()
-            );
-        }
+        saved
+            .check_mesh(&mesh)
+            .with_context(|| format!("{}", sol.display()))?;
         rep.record("load", t.elapsed());
         eprintln!(
             "solution: {} elements ({} / {})",

@@ -264,10 +264,9 @@ const NONE: u32 = u32::MAX;
 /// of every receiver err the same way, a bias that does not average out (Cohen &
 /// Greenberg suggest random rotations for this reason).
 fn rotation(e: u64, k: u64) -> f64 {
-    let mut z = e.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ k.wrapping_mul(0xD1B5_4A32_D192_ED03);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^= z >> 31;
+    let z = crate::math::mix64(
+        e.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ k.wrapping_mul(0xD1B5_4A32_D192_ED03),
+    );
     (z >> 11) as f64 * (std::f64::consts::TAU / (1u64 << 53) as f64)
 }
 const BACK: u32 = 0x8000_0000;

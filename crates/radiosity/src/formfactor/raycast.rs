@@ -24,7 +24,7 @@ use crate::accel::{Bvh, Ray};
 use crate::error::{Error, ErrorKind, Result};
 use crate::geometry::polygon::clip_to_halfspace;
 use crate::geometry::{ElementId, ElementKind, Geometry, Mesh};
-use crate::math::Vec3;
+use crate::math::{SplitMix64, Vec3};
 
 /// Ray-cast form factors over a mesh.
 pub struct RayCast<'a> {
@@ -36,21 +36,6 @@ pub struct RayCast<'a> {
     seed: u64,
     /// Gauss–Legendre nodes on [0, 1] and weights (summing to 1), m of them.
     gauss: Vec<(f64, f64)>,
-}
-
-/// SplitMix64: a small, fast, well-mixed generator; enough for jitter.
-struct SplitMix(u64);
-impl SplitMix {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn next_f64(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
 }
 
 impl<'a> RayCast<'a> {
@@ -113,7 +98,7 @@ impl<'a> RayCast<'a> {
 
     /// Jittered stratified sample k of m² in the unit square (k < m² stratified, beyond
     /// that uniform).
-    fn stratum(m: usize, k: usize, rng: &mut SplitMix) -> (f64, f64) {
+    fn stratum(m: usize, k: usize, rng: &mut SplitMix64) -> (f64, f64) {
         if k >= m * m {
             return (rng.next_f64(), rng.next_f64());
         }
@@ -156,7 +141,7 @@ impl<'a> RayCast<'a> {
         {
             return 0.0;
         }
-        let mut rng = SplitMix(
+        let mut rng = SplitMix64(
             self.seed
                 ^ (a as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
                 ^ (b as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F),
