@@ -9,7 +9,7 @@ use std::path::PathBuf;
 /// Units: lengths in metres inside the engine (input files state theirs with --units);
 /// radiance in W/(m² sr); radiosity, irradiance and emitted exitance in W/m²; power in W.
 #[derive(Parser, Debug)]
-#[command(name = "radiosity", version, about, long_about = None)]
+#[command(name = "radiosity", version)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
@@ -72,9 +72,11 @@ pub struct SolveOptions {
     /// element (weighted), rather than one at its centroid (1).
     #[arg(long, value_name = "M", default_value_t = 2)]
     pub hemicubes_per_axis: usize,
-    /// Hemicube near field: element pairs closer than K × the sum of their radii are
-    /// integrated by ray casting (exact, reciprocal) instead of the hemicube. 0 = off.
-    #[arg(long, value_name = "K", default_value_t = 3.0)]
+    /// Hemicube near field: element pairs closer than K × the sum of their radii get
+    /// the exact point-to-element kernel (with visibility rays) at the hemicube points
+    /// instead of pixel counts. 0 = off (default: with rotated Gauss-point hemicubes it
+    /// did not improve the Cornell box's energy balance).
+    #[arg(long, value_name = "K", default_value_t = 0.0)]
     pub near_field: f64,
     /// Ray casting: rays per element pair, a perfect square (1, 4, 9, 16, ...).
     #[arg(long, value_name = "N", default_value_t = 16)]
@@ -185,7 +187,8 @@ pub struct RenderArgs {
     /// Render a solution saved by `radiosity solve --save` instead of solving.
     #[arg(long, value_name = "FILE")]
     pub solution: Option<PathBuf>,
-    /// Also write one image per bounce (Neumann series), named OUTPUT-bounceK.EXT.
+    /// Also write one image per bounce (Neumann series terms 0 to 8, or fewer when the
+    /// solve converged sooner), named OUTPUT-bounceK.EXT.
     #[arg(long)]
     pub bounces: bool,
     #[command(flatten)]

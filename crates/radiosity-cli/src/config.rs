@@ -20,8 +20,14 @@ pub fn solver_kind(s: SolverArg) -> SolverKind {
     }
 }
 
-pub fn method(o: &SolveOptions) -> Method {
-    match o.form_factors {
+pub fn method(o: &SolveOptions) -> Result<Method> {
+    if !(o.near_field.is_finite() && o.near_field >= 0.0) {
+        bail!(
+            "--near-field must be a finite number ≥ 0 (0 turns it off), got {}",
+            o.near_field
+        );
+    }
+    Ok(match o.form_factors {
         FormFactorArg::Hemicube => Method::Hemicube {
             resolution: o.hemicube_res,
             points: o.hemicubes_per_axis,
@@ -31,7 +37,7 @@ pub fn method(o: &SolveOptions) -> Method {
             samples: o.rays_per_pair,
             seed: o.seed,
         },
-    }
+    })
 }
 
 pub fn memory_budget_bytes(gib: f64) -> Result<u64> {
@@ -61,7 +67,7 @@ pub fn solve_config(o: &SolveOptions, metres_per_unit: f64) -> Result<Config> {
     let max_iterations = o.max_iterations;
     Ok(Config {
         mesh,
-        form_factors: method(o),
+        form_factors: method(o)?,
         solver,
         stop: StopCriteria::new(o.tolerance, max_iterations)?,
         memory_budget: memory_budget_bytes(o.memory_budget)?,

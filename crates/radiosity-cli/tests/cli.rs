@@ -232,16 +232,10 @@ impl Pixels {
 }
 
 fn decode_png(path: &Path) -> Pixels {
-    let img = image::ImageReader::open(path)
-        .unwrap_or_else(|e| panic!("open {}: {e}", path.display()))
-        .with_guessed_format()
-        .expect("guess the image format")
-        .decode()
-        .unwrap_or_else(|e| panic!("decode {}: {e}", path.display()));
-    assert_eq!(
-        image::ImageFormat::from_path(path).ok(),
-        Some(image::ImageFormat::Png)
-    );
+    let bytes = fs::read(path).unwrap_or_else(|e| panic!("read {}: {e}", path.display()));
+    let img = image::load_from_memory_with_format(&bytes, image::ImageFormat::Png)
+        .unwrap_or_else(|e| panic!("decode {} as PNG: {e}", path.display()));
+    assert_eq!(img.color(), image::ColorType::Rgb8, "{}", path.display());
     let img = img.to_rgb8();
     Pixels {
         width: img.width() as usize,
@@ -1244,7 +1238,6 @@ fn help_texts() {
 /// `Cli`'s doc comment states the units, but `#[command(about, long_about = None)]`
 /// replaces it with the package description, so `radiosity --help` never shows them.
 #[test]
-#[ignore = "bug: args.rs `#[command(about, long_about = None)]` hides the units paragraph"]
 fn top_level_help_states_units() {
     let dir = TempDir::new("help-units");
     let run = radiosity(&dir, &["--help"]);
@@ -1324,4 +1317,31 @@ fn bounce_images() {
         total <= full * (1.0 + 1e-4) && total >= 0.8 * full,
         "sum of bounce images {total}, full image {full}: {sums:?}"
     );
+}
+
+// ---------------------------------------------------------------------------------------
+// Known bugs, as ignored tests (run with `--ignored`)
+// ---------------------------------------------------------------------------------------
+
+/// Camera flags are validated only after the whole solve (render.rs builds the camera
+/// after `solve_scene`), so a bad `--fov` costs a full form factor computation first.
+#[test]
+fn bad_camera_fails_before_solving() {
+    let dir = TempDir::new("camera-early");
+    small_scene(&dir);
+    let mut args = vec!["render", "scene.obj", "-o", "out.png", "--fov", "0"];
+    args.extend_from_slice(SMALL);
+    assert_fails_cleanly(&dir, &args, &["field of view"]).assert_stderr_lacks("form_factors");
+}
+
+/// `--near-field` is passed on unchecked: NaN and negative values act as 0 (off).
+#[test]
+fn near_field_must_be_a_non_negative_number() {
+    let dir = TempDir::new("near-field");
+    small_scene(&dir);
+    for k in ["--near-field=nan", "--near-field=-1"] {
+        let mut args = vec!["render", "scene.obj", "-o", "out.png", k];
+        args.extend_from_slice(SMALL);
+        assert_fails_cleanly(&dir, &args, &["--near-field"]);
+    }
 }

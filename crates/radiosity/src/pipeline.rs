@@ -22,7 +22,7 @@ use std::time::{Duration, Instant};
 pub struct Config {
     /// Meshing (default: about 4000 elements).
     pub mesh: MeshSettings,
-    /// Form factor method (default: 2 × 2 hemicubes of resolution 64 per element, near field k = 3).
+    /// Form factor method (default: 2 × 2 rotated hemicubes of resolution 64 per element, no near field).
     pub form_factors: Method,
     /// Solver (default: Jacobi).
     pub solver: SolverKind,
@@ -47,7 +47,7 @@ impl Default for Config {
             form_factors: Method::Hemicube {
                 resolution: 64,
                 points: 2,
-                near_field: 3.0,
+                near_field: 0.0,
             },
             solver: SolverKind::Jacobi,
             stop: StopCriteria {
@@ -176,8 +176,8 @@ pub fn solve(scene: &Scene, config: &Config, obs: &dyn Observer) -> Result<Outco
         return Err(Error::new(
             ErrorKind::MemoryBudget,
             format!(
-                "{n} elements need a {:.2} GiB form factor matrix, more than the memory budget \
-                 of {:.2} GiB, and the {} solver needs it stored: use --solver progressive, \
+                "{n} elements need a {:.3e} GiB form factor matrix, more than the memory budget \
+                 of {:.3e} GiB, and the {} solver needs it stored: use --solver progressive, \
                  fewer elements, or a larger --memory-budget",
                 FormFactorMatrix::bytes(n) as f64 / (1u64 << 30) as f64,
                 config.memory_budget as f64 / (1u64 << 30) as f64,

@@ -30,11 +30,11 @@ fn hemicube() -> Method {
     );
     m
 }
-/// The default hemicube with its near field turned off (k = 0).
-fn hemicube_without_near_field() -> Method {
+/// The default hemicube with its near field turned on (k = 3).
+fn hemicube_with_near_field() -> Method {
     let mut m = hemicube();
     if let Method::Hemicube { near_field, .. } = &mut m {
-        *near_field = 0.0;
+        *near_field = 3.0;
     }
     m
 }
@@ -244,8 +244,8 @@ fn furnace_gathering_solvers_give_e_over_one_minus_rho_hemicube() {
 }
 
 #[test]
-fn furnace_gathering_solvers_give_e_over_one_minus_rho_hemicube_without_near_field() {
-    furnace(hemicube_without_near_field(), false);
+fn furnace_gathering_solvers_give_e_over_one_minus_rho_hemicube_with_near_field() {
+    furnace(hemicube_with_near_field(), false);
 }
 
 #[test]
@@ -262,8 +262,8 @@ fn furnace_progressive_gives_e_over_one_minus_rho_hemicube() {
 /// granted (it turns the shooter's row into the column it needs), and a hemicube's F,
 /// measured from points of the shooter, is not reciprocal.
 #[test]
-fn furnace_progressive_gives_e_over_one_minus_rho_hemicube_without_near_field() {
-    furnace(hemicube_without_near_field(), true);
+fn furnace_progressive_gives_e_over_one_minus_rho_hemicube_with_near_field() {
+    furnace(hemicube_with_near_field(), true);
 }
 
 #[test]
@@ -495,8 +495,8 @@ fn energy_balances_for_every_solver_hemicube() {
 }
 
 #[test]
-fn energy_balances_for_every_solver_hemicube_without_near_field() {
-    energy_all_solvers(hemicube_without_near_field());
+fn energy_balances_for_every_solver_hemicube_with_near_field() {
+    energy_all_solvers(hemicube_with_near_field());
 }
 
 #[test]
@@ -923,7 +923,7 @@ fn raycast_row_sums_of_the_cornell_box_do_not_exceed_one() {
 /// point values, and the row need no longer sum to 1.
 #[test]
 fn hemicube_rows_of_a_closed_box_sum_to_one_with_and_without_near_field() {
-    for method in [hemicube_without_near_field(), hemicube()] {
+    for method in [hemicube(), hemicube_with_near_field()] {
         let (_, _, system, f) = furnace_scene(method);
         let st = f.stats(&system.area);
         eprintln!("{}: {st:?}", label(method));

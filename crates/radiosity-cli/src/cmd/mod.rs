@@ -51,6 +51,16 @@ pub fn load_scene(args: &SceneArgs, rep: &Reporter) -> Result<(SceneDesc, Scene)
 /// Load, mesh, compute form factors and solve.
 pub fn solve_scene(args: &SceneArgs, opts: &SolveOptions, rep: &Reporter) -> Result<Solved> {
     let (desc, scene) = load_scene(args, rep)?;
+    solve_loaded(desc, scene, opts, rep)
+}
+
+/// Mesh, compute form factors and solve a loaded scene.
+pub fn solve_loaded(
+    desc: SceneDesc,
+    scene: Scene,
+    opts: &SolveOptions,
+    rep: &Reporter,
+) -> Result<Solved> {
     let config = crate::config::solve_config(opts, desc.metres_per_unit)?;
     let outcome = pipeline::solve(&scene, &config, rep)?;
     print_summary(&config, &outcome);

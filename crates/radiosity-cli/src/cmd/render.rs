@@ -1,12 +1,12 @@
 //! `radiosity render`: solve (or load a saved solution) and write an image.
 
-use super::{check_output_path, solve_scene, write_atomic};
+use super::{check_output_path, load_scene, solve_loaded, write_atomic};
 use crate::args::RenderArgs;
 use crate::progress::Reporter;
 use anyhow::{bail, Context, Result};
 use radiosity::geometry::Mesh;
 use radiosity::render::{render, RenderSettings};
-use radiosity::scene::Scene;
+use radiosity::scene::{Camera, Scene};
 use radiosity::solve::{series::NeumannSeries, Solver, System};
 use radiosity::Rgb;
 use radiosity_io::image::{encode, ImageFormat};
@@ -51,16 +51,23 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     }
     let rep = Reporter::new(false);
 
-    // Either a saved solution, or a solve now.
-    let (scene, mesh, radiosity, metres, bounce_terms): (
+    // Either a saved solution, or a solve now. The camera is checked before any solving.
+    let (scene, mesh, radiosity, camera, bounce_terms): (
         Scene,
         Mesh,
         Vec<Rgb>,
-        f64,
+        Camera,
         Vec<Vec<Rgb>>,
     ) = if let Some(sol) = &args.solution {
         if args.bounces {
             bail!("--bounces needs a solve (the per-bounce terms are not saved); drop --solution");
+        }
+        if let Some(p) = &args.scene.scene {
+            bail!(
+                "--solution {} already holds its scene; drop the scene argument {}",
+                sol.display(),
+                p.display()
+            );
         }
         let t = Instant::now();
         let bytes = std::fs::read(sol)
@@ -68,6 +75,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         let saved =
             radiosity_io::solution::load(&bytes).with_context(|| format!("{}", sol.display()))?;
         let scene = Scene::build(&saved.scene)?;
+        let camera = crate::config::camera(&scene, &args.camera, saved.scene.metres_per_unit)?;
         let mesh = Mesh::build(scene.geometry(), saved.mesh)?;
         saved
             .check_mesh(&mesh)
@@ -79,15 +87,11 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             saved.method,
             saved.solver
         );
-        (
-            scene,
-            mesh,
-            saved.radiosity,
-            saved.scene.metres_per_unit,
-            Vec::new(),
-        )
+        (scene, mesh, saved.radiosity, camera, Vec::new())
     } else {
-        let s = solve_scene(&args.scene, &args.solve, &rep)?;
+        let (desc, scene) = load_scene(&args.scene, &rep)?;
+        let camera = crate::config::camera(&scene, &args.camera, desc.metres_per_unit)?;
+        let s = solve_loaded(desc, scene, &args.solve, &rep)?;
         let mut terms = Vec::new();
         if args.bounces {
             let Some(m) = &s.outcome.matrix else {
@@ -95,6 +99,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             };
             let system: &System = &s.outcome.system;
             let mut series = NeumannSeries::new(system, m);
+            // Up to 8 bounces, or as many as the solve needed if fewer.
             let k = s.outcome.history.len().clamp(1, 8);
             terms.push(series.term().to_vec());
             for _ in 0..k {
@@ -102,17 +107,15 @@ pub fn run(args: &RenderArgs) -> Result<()> {
                 terms.push(series.term().to_vec());
             }
         }
-        let metres = s.desc.metres_per_unit;
         (
             s.scene,
             s.outcome.mesh,
             s.outcome.solution.radiosity,
-            metres,
+            camera,
             terms,
         )
     };
 
-    let camera = crate::config::camera(&scene, &args.camera, metres)?;
     let t = Instant::now();
     let verts = mesh.vertex_values(&radiosity);
     let image = render(scene.geometry(), &mesh, &verts, &camera, &settings);

@@ -44,8 +44,8 @@ pub trait FormFactor: Sync {
 pub enum Method {
     /// Hemicube item buffers; `resolution` pixels across the top face (even; default
     /// 64); `points × points` hemicubes per element at Gauss points (default 2); pairs
-    /// closer than `near_field` × the sum of their radii integrated by ray casting
-    /// instead (default 3; 0 = pure hemicube).
+    /// closer than `near_field` × the sum of their radii get the exact kernel instead of
+    /// pixels (default 0 = off).
     Hemicube {
         /// Pixels across the top face.
         resolution: usize,
@@ -101,8 +101,8 @@ impl FormFactorMatrix {
             return Err(Error::new(
                 ErrorKind::MemoryBudget,
                 format!(
-                    "a dense form factor matrix of {n} elements needs {:.2} GiB, more than the \
-                     memory budget of {:.2} GiB",
+                    "a dense form factor matrix of {n} elements needs {:.3e} GiB, more than the \
+                     memory budget of {:.3e} GiB",
                     need as f64 / (1u64 << 30) as f64,
                     budget_bytes as f64 / (1u64 << 30) as f64
                 ),

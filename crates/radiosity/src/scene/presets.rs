@@ -11,9 +11,9 @@ use crate::math::{Rgb, Vec3};
 /// `cornell_box()` preset, which converts the measured spectral data of the Cornell Box
 /// (Cornell University Program of Computer Graphics) to linear sRGB.
 pub const CORNELL_WHITE: Rgb = Rgb::new(0.885809, 0.698859, 0.666422);
-/// Reflectance of the green (left-hand, x = 0) wall.
+/// Reflectance of the green wall (x = 0; on the right of the camera's image).
 pub const CORNELL_GREEN: Rgb = Rgb::new(0.105421, 0.37798, 0.076425);
-/// Reflectance of the red (right-hand, x ≈ 556 mm) wall.
+/// Reflectance of the red wall (x ≈ 556 mm; on the left of the camera's image).
 pub const CORNELL_RED: Rgb = Rgb::new(0.570068, 0.0430135, 0.0443706);
 /// Emitted radiance of the light, W/(m² sr).
 pub const CORNELL_LIGHT_RADIANCE: Rgb = Rgb::new(18.387, 13.9873, 6.75357);
