@@ -123,20 +123,23 @@ impl Transport<'_> {
     }
 }
 
+/// `Σ_j row_j b_j`, summed in order (f64 accumulation).
+#[inline]
+pub(crate) fn row_dot(row: &[f32], b: &[Rgb]) -> Rgb {
+    let mut acc = [0.0f64; 3];
+    for (fij, bj) in row.iter().zip(b) {
+        let w = *fij as f64;
+        acc[0] += w * bj.0[0];
+        acc[1] += w * bj.0[1];
+        acc[2] += w * bj.0[2];
+    }
+    Rgb(acc)
+}
+
 /// `g = F b` on a stored matrix: parallel over rows, each row summed in order, so the
 /// result does not depend on the number of threads.
 pub fn multiply(f: &FormFactorMatrix, b: &[Rgb], g: &mut [Rgb]) {
-    let row = |(i, gi): (usize, &mut Rgb)| {
-        let r = f.row(i);
-        let mut acc = [0.0f64; 3];
-        for (fij, bj) in r.iter().zip(b) {
-            let w = *fij as f64;
-            acc[0] += w * bj.0[0];
-            acc[1] += w * bj.0[1];
-            acc[2] += w * bj.0[2];
-        }
-        *gi = Rgb(acc);
-    };
+    let row = |(i, gi): (usize, &mut Rgb)| *gi = row_dot(f.row(i), b);
     #[cfg(feature = "parallel")]
     {
         use rayon::prelude::*;
@@ -331,6 +334,54 @@ pub fn energy_balance(system: &System, solution: &Solution, row_sums: &[f64]) ->
         absorbed,
         escaped,
         relative_error,
+    }
+}
+
+/// The state the two gathering sweeps share: the iterate `b`, its gathered irradiance
+/// `g = F b`, and the residual of `b`.
+pub(crate) struct GatherState<'a> {
+    pub(crate) system: &'a System,
+    pub(crate) f: &'a FormFactorMatrix,
+    pub(crate) b: Vec<Rgb>,
+    pub(crate) g: Vec<Rgb>,
+    iteration: usize,
+    residual: f64,
+}
+
+impl<'a> GatherState<'a> {
+    /// Start from `b = e`.
+    pub(crate) fn new(system: &'a System, f: &'a FormFactorMatrix) -> Self {
+        let b = system.emission.clone();
+        let mut g = vec![Rgb::ZERO; b.len()];
+        multiply(f, &b, &mut g);
+        let residual = residual_of(system, &b, &g);
+        GatherState {
+            system,
+            f,
+            b,
+            g,
+            iteration: 0,
+            residual,
+        }
+    }
+    /// After a sweep changed `b`: gather `g = F b` for it and measure its residual.
+    pub(crate) fn finish_sweep(&mut self) -> Progress {
+        multiply(self.f, &self.b, &mut self.g);
+        self.residual = residual_of(self.system, &self.b, &self.g);
+        self.iteration += 1;
+        Progress {
+            iteration: self.iteration,
+            residual: self.residual,
+        }
+    }
+    pub(crate) fn solution(&self) -> Solution {
+        Solution {
+            radiosity: self.b.clone(),
+            irradiance: self.g.clone(),
+        }
+    }
+    pub(crate) fn residual(&self) -> f64 {
+        self.residual
     }
 }
 
