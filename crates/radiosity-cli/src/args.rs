@@ -27,11 +27,15 @@ pub enum Command {
 
 #[derive(Args, Debug, Clone)]
 pub struct SceneArgs {
-    /// Scene file (.obj with its .mtl). Omitted: the built-in Cornell box.
+    /// Scene file: .obj (with its .mtl) or .toml (the native scene file,
+    /// docs/scene-file.md). Omitted: the built-in Cornell box.
     pub scene: Option<PathBuf>,
-    /// Length unit of the scene file's coordinates.
+    /// Length unit of the scene file's coordinates (a .toml file states its own).
     #[arg(long, value_enum, default_value_t = Units::M)]
     pub units: Units,
+    /// Let a scene file refer to files outside its own folder (absolute paths, '..').
+    #[arg(long)]
+    pub allow_outside_paths: bool,
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -56,48 +60,54 @@ impl Units {
 
 #[derive(Args, Debug, Clone)]
 pub struct SolveOptions {
-    /// Largest element edge, in the scene file's unit (see --units; the Cornell box is in mm).
+    /// Largest element edge, in the scene file's unit (see --units; the Cornell box is in
+    /// mm; a .toml scene is in metres).
     #[arg(long, value_name = "LENGTH", conflicts_with = "elements")]
     pub max_element_size: Option<f64>,
     /// Target number of elements (the nearest count the meshing reaches). Default 4000.
     #[arg(long, value_name = "N")]
     pub elements: Option<usize>,
-    /// Form factor method.
-    #[arg(long, value_enum, default_value_t = FormFactorArg::Hemicube)]
-    pub form_factors: FormFactorArg,
-    /// Hemicube resolution: pixels across the top face (even; cost grows as N²).
-    #[arg(long, value_name = "N", default_value_t = 64)]
-    pub hemicube_res: usize,
+    /// Form factor method [default: hemicube].
+    #[arg(long, value_enum)]
+    pub form_factors: Option<FormFactorArg>,
+    /// Hemicube resolution: pixels across the top face (even; cost grows as N²)
+    /// [default: 64].
+    #[arg(long, value_name = "N")]
+    pub hemicube_res: Option<usize>,
     /// Hemicubes per element along each axis: M×M hemicubes at Gauss points of the
-    /// element (weighted), rather than one at its centroid (1).
-    #[arg(long, value_name = "M", default_value_t = 2)]
-    pub hemicubes_per_axis: usize,
+    /// element (weighted), rather than one at its centroid (1) [default: 2].
+    #[arg(long, value_name = "M")]
+    pub hemicubes_per_axis: Option<usize>,
     /// Hemicube near field: element pairs closer than K × the sum of their radii get
     /// the exact point-to-element kernel (with visibility rays) at the hemicube points
     /// instead of pixel counts. 0 = off (default: with rotated Gauss-point hemicubes it
     /// did not improve the Cornell box's energy balance).
     #[arg(long, value_name = "K", default_value_t = 0.0)]
     pub near_field: f64,
-    /// Ray casting: rays per element pair, a perfect square (1, 4, 9, 16, ...).
-    #[arg(long, value_name = "N", default_value_t = 16)]
-    pub rays_per_pair: usize,
-    /// Seed of the ray-casting jitter (results depend on it, never on --threads).
-    #[arg(long, value_name = "S", default_value_t = 1)]
-    pub seed: u64,
-    /// Solver.
-    #[arg(long, value_enum, default_value_t = SolverArg::Jacobi)]
-    pub solver: SolverArg,
-    /// Stop when the residual is below this fraction of the emitted power.
-    #[arg(long, value_name = "FRACTION", default_value_t = 1e-4)]
-    pub tolerance: f64,
+    /// Ray casting: rays per element pair, a perfect square (1, 4, 9, 16, ...)
+    /// [default: 16].
+    #[arg(long, value_name = "N")]
+    pub rays_per_pair: Option<usize>,
+    /// Seed of the ray-casting jitter (results depend on it, never on --threads)
+    /// [default: 1].
+    #[arg(long, value_name = "S")]
+    pub seed: Option<u64>,
+    /// Solver [default: jacobi].
+    #[arg(long, value_enum)]
+    pub solver: Option<SolverArg>,
+    /// Stop when the residual is below this fraction of the emitted power
+    /// [default: 1e-4].
+    #[arg(long, value_name = "FRACTION")]
+    pub tolerance: Option<f64>,
     /// Stop after this many steps (sweeps, bounces, or shots for progressive).
     /// Default: 10000 sweeps, or 1000 × elements shots.
     #[arg(long, value_name = "N")]
     pub max_iterations: Option<usize>,
     /// Memory the dense form factor matrix may use, in GiB (n² × 4 bytes). Above it,
-    /// progressive refinement computes rows as it shoots; other solvers refuse.
-    #[arg(long, value_name = "GIB", default_value_t = 4.0)]
-    pub memory_budget: f64,
+    /// progressive refinement computes rows as it shoots; other solvers refuse
+    /// [default: 4].
+    #[arg(long, value_name = "GIB")]
+    pub memory_budget: Option<f64>,
     /// Worker threads (default: all cores). Results do not depend on it.
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,

@@ -2,12 +2,14 @@
 
 use crate::args::{CameraArgs, FormFactorArg, SolveOptions, SolverArg};
 use anyhow::{bail, Result};
+use clap::ValueEnum;
 use radiosity::formfactor::Method;
 use radiosity::geometry::MeshSettings;
 use radiosity::pipeline::Config;
 use radiosity::scene::{Camera, Scene};
 use radiosity::solve::{SolverKind, StopCriteria};
 use radiosity::Vec3;
+use radiosity_io::scene_file::FileOptions;
 
 pub const DEFAULT_ELEMENTS: usize = 4000;
 
@@ -20,22 +22,43 @@ pub fn solver_kind(s: SolverArg) -> SolverKind {
     }
 }
 
-pub fn method(o: &SolveOptions) -> Result<Method> {
+fn parse_enum<T: ValueEnum>(s: &str, what: &str) -> Result<T> {
+    T::from_str(s, true).map_err(|_| {
+        let names: Vec<String> = T::value_variants()
+            .iter()
+            .filter_map(|v| v.to_possible_value().map(|p| p.get_name().to_string()))
+            .collect();
+        anyhow::anyhow!(
+            "scene file: unknown {what} '{s}'; expected one of {}",
+            names.join(", ")
+        )
+    })
+}
+
+pub fn method(o: &SolveOptions, file: &FileOptions) -> Result<Method> {
     if !(o.near_field.is_finite() && o.near_field >= 0.0) {
         bail!(
             "--near-field must be a finite number ≥ 0 (0 turns it off), got {}",
             o.near_field
         );
     }
-    Ok(match o.form_factors {
+    let kind = match (o.form_factors, &file.form_factors) {
+        (Some(k), _) => k,
+        (None, Some(s)) => parse_enum::<FormFactorArg>(s, "form factor method")?,
+        (None, None) => FormFactorArg::Hemicube,
+    };
+    Ok(match kind {
         FormFactorArg::Hemicube => Method::Hemicube {
-            resolution: o.hemicube_res,
-            points: o.hemicubes_per_axis,
+            resolution: o.hemicube_res.or(file.hemicube_res).unwrap_or(64),
+            points: o
+                .hemicubes_per_axis
+                .or(file.hemicubes_per_axis)
+                .unwrap_or(2),
             near_field: o.near_field,
         },
         FormFactorArg::Raycast => Method::RayCast {
-            samples: o.rays_per_pair,
-            seed: o.seed,
+            samples: o.rays_per_pair.or(file.rays_per_pair).unwrap_or(16),
+            seed: o.seed.or(file.seed).unwrap_or(1),
         },
     })
 }
@@ -47,30 +70,45 @@ pub fn memory_budget_bytes(gib: f64) -> Result<u64> {
     Ok((gib * (1u64 << 30) as f64).min(u64::MAX as f64) as u64)
 }
 
-/// The library configuration from the flags; lengths are in the scene's unit.
-pub fn solve_config(o: &SolveOptions, metres_per_unit: f64) -> Result<Config> {
-    let mesh = match (o.max_element_size, o.elements) {
-        (Some(h), _) => {
+/// The library configuration: flags first, then the scene file's options, then the
+/// defaults. Flag lengths are in the scene's unit; the file's are in metres.
+pub fn solve_config(o: &SolveOptions, metres_per_unit: f64, file: &FileOptions) -> Result<Config> {
+    let mesh = match (
+        o.max_element_size,
+        o.elements,
+        file.max_element_size_m,
+        file.elements,
+    ) {
+        (Some(h), _, _, _) => {
             if !(h.is_finite() && h > 0.0) {
                 bail!("--max-element-size must be a positive length, got {h}");
             }
             MeshSettings::MaxElementSize(h * metres_per_unit)
         }
-        (None, Some(0)) => bail!("--elements must be at least 1"),
-        (None, Some(n)) => MeshSettings::TargetElements(n),
-        (None, None) => MeshSettings::TargetElements(DEFAULT_ELEMENTS),
+        (None, Some(0), _, _) => bail!("--elements must be at least 1"),
+        (None, Some(n), _, _) => MeshSettings::TargetElements(n),
+        (None, None, Some(h), _) => MeshSettings::MaxElementSize(h),
+        (None, None, None, Some(n)) => MeshSettings::TargetElements(n),
+        (None, None, None, None) => MeshSettings::TargetElements(DEFAULT_ELEMENTS),
     };
-    let solver = solver_kind(o.solver);
-    if o.max_iterations == Some(0) {
+    let solver = match (o.solver, &file.solver) {
+        (Some(s), _) => solver_kind(s),
+        (None, Some(s)) => solver_kind(parse_enum::<SolverArg>(s, "solver")?),
+        (None, None) => SolverKind::Jacobi,
+    };
+    let max_iterations = o.max_iterations.or(file.max_iterations);
+    if max_iterations == Some(0) {
         bail!("--max-iterations must be at least 1");
     }
-    let max_iterations = o.max_iterations;
+    let tolerance = o.tolerance.or(file.tolerance).unwrap_or(1e-4);
     Ok(Config {
         mesh,
-        form_factors: method(o)?,
+        form_factors: method(o, file)?,
         solver,
-        stop: StopCriteria::new(o.tolerance, max_iterations)?,
-        memory_budget: memory_budget_bytes(o.memory_budget)?,
+        stop: StopCriteria::new(tolerance, max_iterations)?,
+        memory_budget: memory_budget_bytes(
+            o.memory_budget.or(file.memory_budget_gib).unwrap_or(4.0),
+        )?,
     })
 }
 

@@ -1,26 +1,35 @@
-//! Reading scenes and saved solutions from files.
+//! Reading scenes from files: by extension, into the scene description and the options a
+//! scene file may carry.
 
 use anyhow::{bail, Context, Result};
 use radiosity::scene::{presets, SceneDesc};
+use radiosity_io::scene_file::FileOptions;
 use std::path::Path;
 
-/// The scene description: the file given, or the built-in Cornell box.
-pub fn scene_desc(path: Option<&Path>, metres_per_unit: f64) -> Result<SceneDesc> {
-    let Some(path) = path else {
-        return Ok(presets::cornell_box_desc());
-    };
-    let ext = path
-        .extension()
+/// A loaded description and the options its file set.
+pub struct Loaded {
+    pub desc: SceneDesc,
+    pub options: FileOptions,
+}
+
+fn extension(path: &Path) -> String {
+    path.extension()
         .and_then(|e| e.to_str())
         .map(|e| e.to_ascii_lowercase())
-        .unwrap_or_default();
+        .unwrap_or_default()
+}
+
+/// Parse one mesh file (OBJ) given its bytes' path; `metres_per_unit` from the caller.
+fn mesh_file(path: &Path, metres_per_unit: f64) -> Result<SceneDesc> {
     let name = path.display().to_string();
-    match ext.as_str() {
+    let bytes = std::fs::read(path).with_context(|| format!("cannot read {name}"))?;
+    match extension(path).as_str() {
         "obj" => {
-            let bytes =
-                std::fs::read(path).with_context(|| format!("cannot read scene file {name}"))?;
             let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
             let mut read_mtl = |mtl: &str| -> std::result::Result<Vec<u8>, String> {
+                if !radiosity_io::scene_file::path_stays_inside(mtl) {
+                    return Err(format!("'{mtl}' leaves the scene's folder"));
+                }
                 std::fs::read(dir.join(mtl))
                     .map_err(|e| format!("cannot read {}: {e}", dir.join(mtl).display()))
             };
@@ -31,7 +40,46 @@ pub fn scene_desc(path: Option<&Path>, metres_per_unit: f64) -> Result<SceneDesc
                 &mut read_mtl,
             )?)
         }
-        "" => bail!("{name}: the scene file has no extension; supported: .obj"),
-        other => bail!("{name}: unsupported scene format '.{other}'; supported: .obj (with .mtl)"),
+        "" => bail!("{name}: the file has no extension; supported: .obj, .toml"),
+        other => {
+            bail!("{name}: unsupported scene format '.{other}'; supported: .obj (with .mtl), .toml")
+        }
     }
+}
+
+/// The scene description: the file given, or the built-in Cornell box.
+pub fn scene(
+    path: Option<&Path>,
+    metres_per_unit: f64,
+    allow_outside_paths: bool,
+) -> Result<Loaded> {
+    let Some(path) = path else {
+        return Ok(Loaded {
+            desc: presets::cornell_box_desc(),
+            options: FileOptions::default(),
+        });
+    };
+    if extension(path) != "toml" {
+        return Ok(Loaded {
+            desc: mesh_file(path, metres_per_unit)?,
+            options: FileOptions::default(),
+        });
+    }
+    let name = path.display().to_string();
+    let bytes = std::fs::read(path).with_context(|| format!("cannot read scene file {name}"))?;
+    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let mut load_mesh = |rel: &str, scale: f64| -> radiosity::Result<SceneDesc> {
+        mesh_file(&dir.join(rel), scale)
+            .map_err(|e| radiosity::Error::new(radiosity::ErrorKind::Parse, format!("{e:#}")))
+    };
+    let f = radiosity_io::scene_file::parse_scene_file(
+        &bytes,
+        &name,
+        allow_outside_paths,
+        &mut load_mesh,
+    )?;
+    Ok(Loaded {
+        desc: f.desc,
+        options: f.options,
+    })
 }

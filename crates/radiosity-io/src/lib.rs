@@ -2,7 +2,10 @@
 //! warnings that name the file and line they come from.
 #![deny(missing_docs)]
 
+pub mod gltf;
 pub mod image;
+pub mod mitsuba;
 pub mod obj;
 pub mod report;
+pub mod scene_file;
 pub mod solution;

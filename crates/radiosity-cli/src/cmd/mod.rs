@@ -11,6 +11,7 @@ use anyhow::{bail, Context, Result};
 use radiosity::math::photometry;
 use radiosity::pipeline::{self, Config, Outcome};
 use radiosity::scene::{Scene, SceneDesc};
+use radiosity_io::scene_file::FileOptions;
 use std::path::Path;
 use std::time::Instant;
 
@@ -23,9 +24,14 @@ pub struct Solved {
 }
 
 /// Read and build the scene, printing its warnings.
-pub fn load_scene(args: &SceneArgs, rep: &Reporter) -> Result<(SceneDesc, Scene)> {
+pub fn load_scene(args: &SceneArgs, rep: &Reporter) -> Result<(SceneDesc, Scene, FileOptions)> {
     let t = Instant::now();
-    let desc = crate::load::scene_desc(args.scene.as_deref(), args.units.metres())?;
+    let loaded = crate::load::scene(
+        args.scene.as_deref(),
+        args.units.metres(),
+        args.allow_outside_paths,
+    )?;
+    let (desc, options) = (loaded.desc, loaded.options);
     // Loader warnings first, so that they are seen even when validation fails.
     for w in &desc.warnings {
         eprintln!("warning: {w}");
@@ -45,23 +51,24 @@ pub fn load_scene(args: &SceneArgs, rep: &Reporter) -> Result<(SceneDesc, Scene)
         p.0[2],
         photometry::photometric(p, photometry::WHITE_EFFICACY_LM_PER_W)
     );
-    Ok((desc, scene))
+    Ok((desc, scene, options))
 }
 
 /// Load, mesh, compute form factors and solve.
 pub fn solve_scene(args: &SceneArgs, opts: &SolveOptions, rep: &Reporter) -> Result<Solved> {
-    let (desc, scene) = load_scene(args, rep)?;
-    solve_loaded(desc, scene, opts, rep)
+    let (desc, scene, file) = load_scene(args, rep)?;
+    solve_loaded(desc, scene, &file, opts, rep)
 }
 
 /// Mesh, compute form factors and solve a loaded scene.
 pub fn solve_loaded(
     desc: SceneDesc,
     scene: Scene,
+    file: &FileOptions,
     opts: &SolveOptions,
     rep: &Reporter,
 ) -> Result<Solved> {
-    let config = crate::config::solve_config(opts, desc.metres_per_unit)?;
+    let config = crate::config::solve_config(opts, desc.metres_per_unit, file)?;
     let outcome = pipeline::solve(&scene, &config, rep)?;
     print_summary(&config, &outcome);
     Ok(Solved {

@@ -89,9 +89,9 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         );
         (scene, mesh, saved.radiosity, camera, Vec::new())
     } else {
-        let (desc, scene) = load_scene(&args.scene, &rep)?;
+        let (desc, scene, file) = load_scene(&args.scene, &rep)?;
         let camera = crate::config::camera(&scene, &args.camera, desc.metres_per_unit)?;
-        let s = solve_loaded(desc, scene, &args.solve, &rep)?;
+        let s = solve_loaded(desc, scene, &file, &args.solve, &rep)?;
         let mut terms = Vec::new();
         if args.bounces {
             let Some(m) = &s.outcome.matrix else {

@@ -1,0 +1,516 @@
+//! The native scene file (TOML): meshes composed from files, material overrides, lights
+//! in physical units, named cameras, meshing and solver options. The schema, with an
+//! example per feature, is in `docs/scene-file.md`.
+//!
+//! Every length in the file is in metres unless the entry says `units = "mm"|"cm"|"m"`;
+//! meshes are converted to metres as they are merged. Unknown keys are errors naming the
+//! key, the file and the line.
+
+use radiosity::geometry::polygon;
+use radiosity::math::photometry;
+use radiosity::scene::{CameraDesc, SceneDesc};
+use radiosity::{Error, ErrorKind, Rgb, SourceLoc, Vec3};
+use serde::Deserialize;
+use toml::Spanned;
+
+/// Solver and meshing options a scene file may set (each `None` when not given).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FileOptions {
+    /// Largest element edge, m.
+    pub max_element_size_m: Option<f64>,
+    /// Target element count.
+    pub elements: Option<usize>,
+    /// `hemicube` or `raycast`.
+    pub form_factors: Option<String>,
+    /// `jacobi`, `gauss-seidel`, `series` or `progressive`.
+    pub solver: Option<String>,
+    /// Residual tolerance, fraction of emitted power.
+    pub tolerance: Option<f64>,
+    /// Step limit.
+    pub max_iterations: Option<usize>,
+    /// Hemicube resolution, pixels across the top face.
+    pub hemicube_res: Option<usize>,
+    /// Hemicubes per element axis.
+    pub hemicubes_per_axis: Option<usize>,
+    /// Ray casting rays per pair (a square).
+    pub rays_per_pair: Option<usize>,
+    /// Ray casting seed.
+    pub seed: Option<u64>,
+    /// Memory budget for the dense matrix, GiB.
+    pub memory_budget_gib: Option<f64>,
+}
+
+/// A loaded scene file: the merged scene in metres and its options.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SceneFile {
+    /// The merged scene (metres_per_unit = 1).
+    pub desc: SceneDesc,
+    /// Options set by the file.
+    pub options: FileOptions,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Root {
+    #[serde(default)]
+    mesh: Vec<Spanned<MeshEntry>>,
+    #[serde(default)]
+    material: Vec<Spanned<MaterialEntry>>,
+    #[serde(default)]
+    light: Vec<Spanned<LightEntry>>,
+    #[serde(default)]
+    camera: Vec<Spanned<CameraEntry>>,
+    meshing: Option<Meshing>,
+    solver: Option<SolverEntry>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MeshEntry {
+    file: String,
+    units: Option<String>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MaterialEntry {
+    name: String,
+    reflectance: Option<[f64; 3]>,
+    /// Emitted radiance, W/(m² sr).
+    emission: Option<[f64; 3]>,
+    two_sided: Option<bool>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LightEntry {
+    material: String,
+    colour: Option<[f64; 3]>,
+    power_w: Option<f64>,
+    power_lm: Option<f64>,
+    radiance: Option<f64>,
+    luminance_cd_m2: Option<f64>,
+    efficacy_lm_per_w: Option<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CameraEntry {
+    name: String,
+    eye: [f64; 3],
+    target: [f64; 3],
+    up: Option<[f64; 3]>,
+    fov: f64,
+    units: Option<String>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Meshing {
+    max_element_size: Option<f64>,
+    units: Option<String>,
+    elements: Option<usize>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SolverEntry {
+    form_factors: Option<String>,
+    solver: Option<String>,
+    tolerance: Option<f64>,
+    max_iterations: Option<usize>,
+    hemicube_res: Option<usize>,
+    hemicubes_per_axis: Option<usize>,
+    rays_per_pair: Option<usize>,
+    seed: Option<u64>,
+    memory_budget_gib: Option<f64>,
+}
+
+/// 1-based line of a byte offset.
+fn line_of(text: &str, offset: usize) -> u32 {
+    text.as_bytes()[..offset.min(text.len())]
+        .iter()
+        .filter(|&&b| b == b'\n')
+        .count() as u32
+        + 1
+}
+
+fn units(u: &Option<String>, loc: &SourceLoc) -> radiosity::Result<f64> {
+    match u.as_deref() {
+        None | Some("m") => Ok(1.0),
+        Some("cm") => Ok(0.01),
+        Some("mm") => Ok(0.001),
+        Some(other) => Err(Error::at(
+            ErrorKind::Parse,
+            loc.clone(),
+            format!("units must be \"mm\", \"cm\" or \"m\", got \"{other}\""),
+        )),
+    }
+}
+
+/// Whether a path stays inside the scene's folder (relative, no `..`).
+pub fn path_stays_inside(path: &str) -> bool {
+    let p = std::path::Path::new(path);
+    !p.is_absolute()
+        && !path.starts_with('/')
+        && !path.starts_with('\\')
+        && p.components().all(|c| {
+            matches!(
+                c,
+                std::path::Component::Normal(_) | std::path::Component::CurDir
+            )
+        })
+}
+
+/// Parse a scene file. `read(path)` returns a referenced file's bytes (paths as written
+/// in the file, relative to its folder); `load_mesh(path, bytes, metres_per_unit)` parses
+/// a mesh file into a description (the caller picks the format by extension). Paths that
+/// leave the scene's folder are refused unless `allow_outside_paths`.
+pub fn parse_scene_file(
+    text: &[u8],
+    file: &str,
+    allow_outside_paths: bool,
+    load_mesh: &mut dyn FnMut(&str, f64) -> radiosity::Result<SceneDesc>,
+) -> radiosity::Result<SceneFile> {
+    let here = |line: u32| SourceLoc {
+        file: file.to_string(),
+        line,
+    };
+    let text = std::str::from_utf8(text).map_err(|e| {
+        Error::at(
+            ErrorKind::Parse,
+            here(line_of_bytes(text, e.valid_up_to())),
+            "the scene file is not UTF-8",
+        )
+    })?;
+    let root: Root = toml::from_str(text).map_err(|e| {
+        let line = e.span().map(|s| line_of(text, s.start)).unwrap_or(0);
+        Error::at(ErrorKind::Parse, here(line), e.message().to_string())
+    })?;
+    let mut desc = SceneDesc {
+        metres_per_unit: 1.0,
+        ..Default::default()
+    };
+    if root.mesh.is_empty() {
+        return Err(Error::at(
+            ErrorKind::Parse,
+            here(1),
+            "the scene file has no [[mesh]] entry",
+        ));
+    }
+    for m in &root.mesh {
+        let loc = here(line_of(text, m.span().start));
+        let entry = m.get_ref();
+        let scale = units(&entry.units, &loc)?;
+        if !allow_outside_paths && !path_stays_inside(&entry.file) {
+            return Err(Error::at(
+                ErrorKind::Parse,
+                loc,
+                format!(
+                    "mesh path '{}' leaves the scene's folder (absolute or through '..'); \
+                     pass --allow-outside-paths to allow it",
+                    entry.file
+                ),
+            ));
+        }
+        let part = load_mesh(&entry.file, scale).map_err(|e| {
+            if e.location.is_some() {
+                e
+            } else {
+                Error::at(e.kind.clone(), loc.clone(), e.message.clone())
+            }
+        })?;
+        merge(&mut desc, part);
+    }
+    for m in &root.material {
+        let loc = here(line_of(text, m.span().start));
+        let e = m.get_ref();
+        let mut found = false;
+        for mat in desc.materials.iter_mut().filter(|x| x.name == e.name) {
+            found = true;
+            if let Some(r) = e.reflectance {
+                mat.reflectance = Rgb(r);
+            }
+            if let Some(l) = e.emission {
+                mat.emission = Rgb(l);
+            }
+            if let Some(t) = e.two_sided {
+                mat.two_sided = t;
+            }
+            mat.source = loc.clone();
+        }
+        if !found {
+            return Err(no_material(&desc, &e.name, loc));
+        }
+    }
+    for l in &root.light {
+        let loc = here(line_of(text, l.span().start));
+        let e = l.get_ref();
+        let radiance = light_radiance(&desc, e, &loc)?;
+        for mat in desc.materials.iter_mut().filter(|x| x.name == e.material) {
+            mat.emission = radiance;
+            mat.source = loc.clone();
+        }
+    }
+    let mut cameras = Vec::new();
+    for c in &root.camera {
+        let loc = here(line_of(text, c.span().start));
+        let e = c.get_ref();
+        let s = units(&e.units, &loc)?;
+        cameras.push(CameraDesc {
+            name: e.name.clone(),
+            eye: Vec3::from_array(e.eye) * s,
+            target: Vec3::from_array(e.target) * s,
+            up: Vec3::from_array(e.up.unwrap_or([0.0, 1.0, 0.0])),
+            fov_degrees: e.fov,
+        });
+    }
+    // The file's cameras come first: the first is the default.
+    cameras.append(&mut desc.cameras);
+    desc.cameras = cameras;
+    let mut options = FileOptions::default();
+    if let Some(m) = &root.meshing {
+        let s = units(&m.units, &here(0))?;
+        options.max_element_size_m = m.max_element_size.map(|h| h * s);
+        options.elements = m.elements;
+    }
+    if let Some(s) = root.solver {
+        options.form_factors = s.form_factors;
+        options.solver = s.solver;
+        options.tolerance = s.tolerance;
+        options.max_iterations = s.max_iterations;
+        options.hemicube_res = s.hemicube_res;
+        options.hemicubes_per_axis = s.hemicubes_per_axis;
+        options.rays_per_pair = s.rays_per_pair;
+        options.seed = s.seed;
+        options.memory_budget_gib = s.memory_budget_gib;
+    }
+    Ok(SceneFile { desc, options })
+}
+
+fn line_of_bytes(bytes: &[u8], offset: usize) -> u32 {
+    bytes[..offset.min(bytes.len())]
+        .iter()
+        .filter(|&&b| b == b'\n')
+        .count() as u32
+        + 1
+}
+
+fn no_material(desc: &SceneDesc, name: &str, loc: SourceLoc) -> Error {
+    let mut names: Vec<&str> = desc.materials.iter().map(|m| m.name.as_str()).collect();
+    names.sort_unstable();
+    names.dedup();
+    Error::at(
+        ErrorKind::Parse,
+        loc,
+        format!(
+            "no material named '{name}' in the meshes (they have: {})",
+            names.join(", ")
+        ),
+    )
+}
+
+/// Append one mesh's description (already scaled by its own metres_per_unit) to `desc`.
+fn merge(desc: &mut SceneDesc, part: SceneDesc) {
+    let base_v = desc.positions.len() as u32;
+    let base_m = desc.materials.len() as u32;
+    let s = part.metres_per_unit;
+    desc.positions.extend(part.positions.iter().map(|p| *p * s));
+    desc.materials.extend(part.materials);
+    for mut o in part.objects {
+        for f in &mut o.faces {
+            for v in &mut f.vertices {
+                *v += base_v;
+            }
+            f.material += base_m;
+        }
+        desc.objects.push(o);
+    }
+    desc.cameras.extend(part.cameras.into_iter().map(|mut c| {
+        c.eye *= s;
+        c.target *= s;
+        c
+    }));
+    desc.warnings.extend(part.warnings);
+}
+
+/// The radiance (W/(m² sr)) a `[[light]]` entry asks for.
+fn light_radiance(desc: &SceneDesc, e: &LightEntry, loc: &SourceLoc) -> radiosity::Result<Rgb> {
+    let bad = |msg: String| Error::at(ErrorKind::Parse, loc.clone(), msg);
+    let mats: Vec<usize> = (0..desc.materials.len())
+        .filter(|&i| desc.materials[i].name == e.material)
+        .collect();
+    if mats.is_empty() {
+        return Err(no_material(desc, &e.material, loc.clone()));
+    }
+    let colour = Rgb(e.colour.unwrap_or([1.0; 3]));
+    let efficacy = e
+        .efficacy_lm_per_w
+        .unwrap_or(photometry::WHITE_EFFICACY_LM_PER_W);
+    if !(efficacy.is_finite() && efficacy > 0.0 && efficacy <= 683.0) {
+        return Err(bad(format!(
+            "efficacy_lm_per_w must be in (0, 683] lm/W, got {efficacy}"
+        )));
+    }
+    let given = [
+        e.power_w.is_some(),
+        e.power_lm.is_some(),
+        e.radiance.is_some(),
+        e.luminance_cd_m2.is_some(),
+    ];
+    if given.iter().filter(|&&g| g).count() != 1 {
+        return Err(bad(
+            "a light needs exactly one of power_w, power_lm, radiance (W/(m² sr)) or \
+             luminance_cd_m2"
+                .into(),
+        ));
+    }
+    let value = e
+        .power_w
+        .or(e.power_lm)
+        .or(e.radiance)
+        .or(e.luminance_cd_m2)
+        .unwrap_or(0.0);
+    if !(value.is_finite() && value >= 0.0) {
+        return Err(bad(format!(
+            "the light's value must be finite and ≥ 0, got {value}"
+        )));
+    }
+    let none = || bad("the light's colour has no luminous weight (it is black or negative)".into());
+    if let Some(l) = e.radiance {
+        return photometry::unit_colour(colour)
+            .map(|c| c * l)
+            .ok_or_else(none);
+    }
+    if let Some(cd) = e.luminance_cd_m2 {
+        return photometry::radiance_from_luminance(cd, colour, efficacy).ok_or_else(none);
+    }
+    // Power: over the total emitting area of the faces using the material (both sides
+    // of two-sided faces emit).
+    let mut area = 0.0;
+    for o in &desc.objects {
+        for f in &o.faces {
+            if mats.contains(&(f.material as usize)) {
+                let pts: Vec<Vec3> = f
+                    .vertices
+                    .iter()
+                    .filter_map(|&v| desc.positions.get(v as usize).copied())
+                    .collect();
+                let sides = if desc.materials[f.material as usize].two_sided {
+                    2.0
+                } else {
+                    1.0
+                };
+                area += polygon::area(&pts) * sides;
+            }
+        }
+    }
+    if !(area > 0.0) {
+        return Err(bad(format!(
+            "no face uses material '{}', so it cannot emit a power",
+            e.material
+        )));
+    }
+    let watts = match e.power_lm {
+        Some(lm) => photometry::lumens_to_watts(lm, efficacy),
+        None => value,
+    };
+    photometry::radiance_from_power(watts, area, colour).ok_or_else(none)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const OBJ: &str = "mtllib m.mtl\no floor\nusemtl white\nv 0 0 0\nv 1000 0 0\nv 1000 0 -1000\nv 0 0 -1000\nf 1 2 3 4\n\
+o lamp\nusemtl lamp\nv 0 2000 0\nv 0 2000 -500\nv 500 2000 -500\nv 500 2000 0\nf 5 6 7 8\n";
+    const MTL: &str = "newmtl white\nKd 0.5 0.5 0.5\nnewmtl lamp\nKd 0.5 0.5 0.5\n";
+
+    fn load(text: &str) -> radiosity::Result<SceneFile> {
+        parse_scene_file(text.as_bytes(), "scene.toml", false, &mut |path, scale| {
+            assert_eq!(path, "room.obj");
+            crate::obj::parse_obj(OBJ.as_bytes(), path, scale, &mut |_| {
+                Ok(MTL.as_bytes().to_vec())
+            })
+        })
+    }
+
+    #[test]
+    fn meshes_in_millimetres_and_a_light_in_lumens() {
+        let f = load(
+            "[[mesh]]\nfile = \"room.obj\"\nunits = \"mm\"\n\n[[light]]\nmaterial = \"lamp\"\npower_lm = 1790\n\n\
+[[camera]]\nname = \"top\"\neye = [0.5, 1.5, 1]\ntarget = [0.5, 0, -0.5]\nfov = 50\n\n[meshing]\nelements = 200\n\n\
+[solver]\nsolver = \"progressive\"\ntolerance = 1e-5\n",
+        )
+        .unwrap();
+        // Positions converted to metres.
+        assert!(f.desc.positions.iter().any(|p| (p.y - 2.0).abs() < 1e-12));
+        // 1790 lm at 179 lm/W = 10 W from 0.25 m² (the lamp quad faces down, one-sided):
+        // L = 10 / (π 0.25) W/(m² sr) per channel of white.
+        let lamp = f.desc.materials.iter().find(|m| m.name == "lamp").unwrap();
+        let expect = 10.0 / (std::f64::consts::PI * 0.25);
+        assert!(
+            (lamp.emission.0[0] - expect).abs() < 1e-9,
+            "{:?}",
+            lamp.emission
+        );
+        // The file's camera is the default.
+        assert_eq!(f.desc.cameras[0].name, "top");
+        assert_eq!(f.options.elements, Some(200));
+        assert_eq!(f.options.solver.as_deref(), Some("progressive"));
+        assert_eq!(f.options.tolerance, Some(1e-5));
+    }
+
+    #[test]
+    fn material_override_and_luminance() {
+        let f = load(
+            "[[mesh]]\nfile = \"room.obj\"\nunits = \"mm\"\n[[material]]\nname = \"white\"\nreflectance = [0.7, 0.6, 0.5]\ntwo_sided = true\n\
+[[light]]\nmaterial = \"lamp\"\nluminance_cd_m2 = 179\ncolour = [1, 1, 1]\n",
+        )
+        .unwrap();
+        let white = f.desc.materials.iter().find(|m| m.name == "white").unwrap();
+        assert_eq!(white.reflectance, Rgb::new(0.7, 0.6, 0.5));
+        assert!(white.two_sided);
+        let lamp = f.desc.materials.iter().find(|m| m.name == "lamp").unwrap();
+        assert!((lamp.emission.0[1] - 1.0).abs() < 1e-12);
+        assert_eq!(white.source.line, 4);
+    }
+
+    #[test]
+    fn unknown_keys_name_the_key_file_and_line() {
+        let e = load("[[mesh]]\nfile = \"room.obj\"\ncolour = 3\n").unwrap_err();
+        assert_eq!(e.location.as_ref().unwrap().line, 3, "{e}");
+        assert!(e.message.contains("colour"), "{e}");
+        let e = load("[[mesh]]\nfile = \"room.obj\"\n[solvr]\n").unwrap_err();
+        assert!(e.message.contains("solvr"), "{e}");
+        assert_eq!(e.location.as_ref().unwrap().line, 3, "{e}");
+    }
+
+    #[test]
+    fn bad_lights_and_paths_are_errors_at_their_line() {
+        let e =
+            load("[[mesh]]\nfile = \"room.obj\"\n[[light]]\nmaterial = \"nope\"\npower_w = 1\n")
+                .unwrap_err();
+        assert!(e.message.contains("no material named 'nope'"), "{e}");
+        assert_eq!(e.location.unwrap().line, 3);
+        let e = load("[[mesh]]\nfile = \"room.obj\"\n[[light]]\nmaterial = \"lamp\"\npower_w = 1\npower_lm = 2\n").unwrap_err();
+        assert!(e.message.contains("exactly one"), "{e}");
+        let e = parse_scene_file(
+            b"[[mesh]]\nfile = \"../x.obj\"\n",
+            "s.toml",
+            false,
+            &mut |_, _| unreachable!(),
+        )
+        .unwrap_err();
+        assert!(e.message.contains("leaves the scene's folder"), "{e}");
+        let e = parse_scene_file(
+            b"[[mesh]]\nfile = \"/etc/x.obj\"\n",
+            "s.toml",
+            false,
+            &mut |_, _| unreachable!(),
+        )
+        .unwrap_err();
+        assert!(e.message.contains("--allow-outside-paths"), "{e}");
+        assert!(path_stays_inside("meshes/a.obj") && !path_stays_inside("a/../../b.obj"));
+    }
+}
