@@ -23,6 +23,15 @@ pub enum Command {
     Solve(SolveArgs),
     /// Benchmarks: the scaling table and BVH ray throughput.
     Bench(BenchArgs),
+    /// Print what a scene file loads as: objects, polygon and triangle counts, materials,
+    /// emitters with power in W and lm, bounding box (m), cameras, and every warning.
+    Inspect(InspectArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct InspectArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
 }
 
 #[derive(Args, Debug, Clone)]

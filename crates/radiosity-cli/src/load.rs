@@ -6,6 +6,8 @@ use radiosity::scene::{presets, SceneDesc};
 use radiosity_io::scene_file::FileOptions;
 use std::path::Path;
 
+const SUPPORTED: &str = ".obj (with .mtl), .gltf/.glb, .toml";
+
 /// A loaded description and the options its file set.
 pub struct Loaded {
     pub desc: SceneDesc,
@@ -40,10 +42,19 @@ fn mesh_file(path: &Path, metres_per_unit: f64) -> Result<SceneDesc> {
                 &mut read_mtl,
             )?)
         }
-        "" => bail!("{name}: the file has no extension; supported: .obj, .toml"),
-        other => {
-            bail!("{name}: unsupported scene format '.{other}'; supported: .obj (with .mtl), .toml")
+        "gltf" | "glb" => {
+            let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+            let mut read = |uri: &str| -> std::result::Result<Vec<u8>, String> {
+                std::fs::read(dir.join(uri))
+                    .map_err(|e| format!("cannot read {}: {e}", dir.join(uri).display()))
+            };
+            let mut d = radiosity_io::gltf::parse_gltf(&bytes, &name, &mut read)?;
+            // glTF is in metres; a scene file's `units` (or --units) still scales it.
+            d.metres_per_unit = metres_per_unit;
+            Ok(d)
         }
+        "" => bail!("{name}: the file has no extension; supported: {SUPPORTED}"),
+        other => bail!("{name}: unsupported scene format '.{other}'; supported: {SUPPORTED}"),
     }
 }
 

@@ -18,6 +18,7 @@ fn main() {
         args::Command::Render(a) => a.solve.threads,
         args::Command::Solve(a) => a.solve.threads,
         args::Command::Bench(a) => a.threads,
+        args::Command::Inspect(_) => None,
     };
     if let Some(n) = threads {
         if n == 0 {
@@ -36,6 +37,7 @@ fn main() {
         args::Command::Render(a) => cmd::render::run(a),
         args::Command::Solve(a) => cmd::solve::run(a),
         args::Command::Bench(a) => cmd::bench::run(a),
+        args::Command::Inspect(a) => cmd::inspect::run(a),
     };
     if let Err(e) = result {
         // Broken pipes (output piped into `head`) are not failures.

@@ -2,6 +2,7 @@
 //! summary, and writing output files without leaving partial ones.
 
 pub mod bench;
+pub mod inspect;
 pub mod render;
 pub mod solve;
 

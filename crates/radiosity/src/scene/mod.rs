@@ -4,6 +4,7 @@
 mod build;
 pub mod desc;
 pub mod presets;
+pub mod summary;
 
 pub use desc::*;
 pub use presets::cornell_box;

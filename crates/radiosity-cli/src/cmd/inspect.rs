@@ -1,0 +1,75 @@
+//! `radiosity inspect`: what a scene loads as.
+
+use crate::args::InspectArgs;
+use anyhow::Result;
+use radiosity::scene::summary::SceneSummary;
+use radiosity::scene::Scene;
+
+pub fn run(args: &InspectArgs) -> Result<()> {
+    let loaded = crate::load::scene(
+        args.scene.scene.as_deref(),
+        args.scene.units.metres(),
+        args.scene.allow_outside_paths,
+    )?;
+    let desc = loaded.desc;
+    for w in &desc.warnings {
+        println!("warning: {w}");
+    }
+    let scene = Scene::build(&desc)?;
+    for w in &scene.warnings()[desc.warnings.len()..] {
+        println!("warning: {w}");
+    }
+    let s = SceneSummary::of(&desc, &scene);
+    println!("objects ({}):", s.objects.len());
+    println!(
+        "  {:<24} {:>8} {:>9} {:>10} {:>6} {:>12}",
+        "name", "polygons", "input tri", "triangles", "quads", "area m²"
+    );
+    for o in &s.objects {
+        println!(
+            "  {:<24} {:>8} {:>9} {:>10} {:>6} {:>12.6}",
+            o.name, o.polygons, o.input_triangles, o.triangles, o.quads, o.area_m2
+        );
+    }
+    println!("materials ({}):", s.materials.len());
+    for m in &s.materials {
+        println!(
+            "  {:<24} reflectance {:.4} {:.4} {:.4}{}, {} faces, {:.6} m²",
+            m.name,
+            m.reflectance[0],
+            m.reflectance[1],
+            m.reflectance[2],
+            if m.two_sided { ", two-sided" } else { "" },
+            m.faces,
+            m.area_m2
+        );
+        if m.emission.iter().any(|&e| e > 0.0) && m.faces > 0 {
+            println!(
+                "  {:<24} emits radiance {:.4} {:.4} {:.4} W/(m² sr): {:.4} / {:.4} / {:.4} W, {:.1} lm",
+                "", m.emission[0], m.emission[1], m.emission[2], m.power_w[0], m.power_w[1], m.power_w[2], m.power_lm
+            );
+        }
+    }
+    println!(
+        "emitted: {:.4} / {:.4} / {:.4} W (R/G/B), {:.1} lm",
+        s.emitted_w[0], s.emitted_w[1], s.emitted_w[2], s.emitted_lm
+    );
+    println!(
+        "bounds: ({:.4}, {:.4}, {:.4}) to ({:.4}, {:.4}, {:.4}) m",
+        s.bounds_min[0],
+        s.bounds_min[1],
+        s.bounds_min[2],
+        s.bounds_max[0],
+        s.bounds_max[1],
+        s.bounds_max[2]
+    );
+    println!("cameras ({}):", scene.cameras().len());
+    for c in scene.cameras() {
+        println!(
+            "  {:<24} eye ({:.4}, {:.4}, {:.4}) m, looking ({:.3}, {:.3}, {:.3}), fov {:.2}° horizontal",
+            c.name, c.eye.x, c.eye.y, c.eye.z, c.forward.x, c.forward.y, c.forward.z, c.fov_degrees
+        );
+    }
+    println!("warnings: {}", scene.warnings().len());
+    Ok(())
+}
