@@ -1,6 +1,8 @@
 //! File formats for the radiosity engine: Wavefront OBJ + MTL scene input, with errors and
 //! warnings that name the file and line they come from.
 #![deny(missing_docs)]
+// `!(x > y)` is used on purpose: it is true for NaN, which must be rejected too.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod gltf;
 pub mod image;
