@@ -6,7 +6,7 @@ use radiosity::scene::{presets, SceneDesc};
 use radiosity_io::scene_file::FileOptions;
 use std::path::Path;
 
-const SUPPORTED: &str = ".obj (with .mtl), .gltf/.glb, .toml";
+const SUPPORTED: &str = ".obj (with .mtl), .gltf/.glb, .xml (Mitsuba 3), .toml";
 
 /// A loaded description and the options its file set.
 pub struct Loaded {
@@ -22,7 +22,7 @@ fn extension(path: &Path) -> String {
 }
 
 /// Parse one mesh file (OBJ) given its bytes' path; `metres_per_unit` from the caller.
-fn mesh_file(path: &Path, metres_per_unit: f64) -> Result<SceneDesc> {
+fn mesh_file(path: &Path, metres_per_unit: f64, allow_outside_paths: bool) -> Result<SceneDesc> {
     let name = path.display().to_string();
     let bytes = std::fs::read(path).with_context(|| format!("cannot read {name}"))?;
     match extension(path).as_str() {
@@ -53,6 +53,20 @@ fn mesh_file(path: &Path, metres_per_unit: f64) -> Result<SceneDesc> {
             d.metres_per_unit = metres_per_unit;
             Ok(d)
         }
+        "xml" => {
+            let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+            let mut read = |rel: &str| -> std::result::Result<Vec<u8>, String> {
+                std::fs::read(dir.join(rel))
+                    .map_err(|e| format!("cannot read {}: {e}", dir.join(rel).display()))
+            };
+            let options = radiosity_io::mitsuba::MitsubaOptions {
+                allow_outside_paths,
+                ..Default::default()
+            };
+            let mut d = radiosity_io::mitsuba::parse_mitsuba(&bytes, &name, &options, &mut read)?;
+            d.metres_per_unit = metres_per_unit;
+            Ok(d)
+        }
         "" => bail!("{name}: the file has no extension; supported: {SUPPORTED}"),
         other => bail!("{name}: unsupported scene format '.{other}'; supported: {SUPPORTED}"),
     }
@@ -72,7 +86,7 @@ pub fn scene(
     };
     if extension(path) != "toml" {
         return Ok(Loaded {
-            desc: mesh_file(path, metres_per_unit)?,
+            desc: mesh_file(path, metres_per_unit, allow_outside_paths)?,
             options: FileOptions::default(),
         });
     }
@@ -80,7 +94,7 @@ pub fn scene(
     let bytes = std::fs::read(path).with_context(|| format!("cannot read scene file {name}"))?;
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let mut load_mesh = |rel: &str, scale: f64| -> radiosity::Result<SceneDesc> {
-        mesh_file(&dir.join(rel), scale)
+        mesh_file(&dir.join(rel), scale, allow_outside_paths)
             .map_err(|e| radiosity::Error::new(radiosity::ErrorKind::Parse, format!("{e:#}")))
     };
     let f = radiosity_io::scene_file::parse_scene_file(
