@@ -513,4 +513,57 @@ o lamp\nusemtl lamp\nv 0 2000 0\nv 0 2000 -500\nv 500 2000 -500\nv 500 2000 0\nf
         assert!(e.message.contains("--allow-outside-paths"), "{e}");
         assert!(path_stays_inside("meshes/a.obj") && !path_stays_inside("a/../../b.obj"));
     }
+
+    #[test]
+    fn mutated_scene_files_never_panic_and_errors_have_lines() {
+        let valid = "[[mesh]]\nfile = \"room.obj\"\nunits = \"mm\"\n[[material]]\nname = \"white\"\nreflectance = [0.7, 0.6, 0.5]\n\
+[[light]]\nmaterial = \"lamp\"\npower_lm = 1790\n[[camera]]\nname = \"c\"\neye = [0, 1, 2]\ntarget = [0, 0, 0]\nfov = 40\n\
+[meshing]\nelements = 100\n[solver]\nsolver = \"jacobi\"\n";
+        assert!(load(valid).is_ok());
+        let lines = valid.lines().count() as u32;
+        let tokens: [&[u8]; 8] = [
+            b"[",
+            b"]",
+            b"=",
+            b"\"",
+            b"nan",
+            b"-1e400",
+            b"\n",
+            b"[[light]]",
+        ];
+        let mut rng = radiosity::math::SplitMix64(0x70F1);
+        let (mut ok, mut err) = (0, 0);
+        for _ in 0..3000 {
+            let mut b = valid.as_bytes().to_vec();
+            for _ in 0..1 + rng.next_u64() % 3 {
+                let at = (rng.next_u64() % (b.len() as u64 + 1)) as usize;
+                match rng.next_u64() % 4 {
+                    0 if at < b.len() => b[at] = (rng.next_u64() % 128) as u8,
+                    1 => b.truncate(at),
+                    2 => {
+                        let t = tokens[(rng.next_u64() % tokens.len() as u64) as usize];
+                        b.splice(at..at, t.iter().copied());
+                    }
+                    _ if at < b.len() => {
+                        b.remove(at);
+                    }
+                    _ => {}
+                }
+            }
+            let r = parse_scene_file(&b, "scene.toml", false, &mut |path, scale| {
+                crate::obj::parse_obj(OBJ.as_bytes(), path, scale, &mut |_| {
+                    Ok(MTL.as_bytes().to_vec())
+                })
+            });
+            match r {
+                Ok(_) => ok += 1,
+                Err(e) => {
+                    err += 1;
+                    let loc = e.location.expect("every error has a location");
+                    assert!(loc.line <= lines + 8, "{loc}: {}", e.message);
+                }
+            }
+        }
+        assert!(ok > 100 && err > 100, "ok {ok}, err {err}");
+    }
 }
