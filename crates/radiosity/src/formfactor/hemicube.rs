@@ -285,6 +285,33 @@ impl FormFactor for Hemicube<'_> {
                 }
             })
             .collect();
+        #[cfg(feature = "parallel")]
+        if points.len() > 1 {
+            // The hemicubes of one row in parallel (a row computed on its own, as
+            // progressive refinement does without a stored matrix, then uses every
+            // core), each into its own buffer, added in a fixed order: the result does
+            // not depend on the thread count.
+            use rayon::prelude::*;
+            let parts: Vec<Vec<f32>> = points
+                .par_iter()
+                .enumerate()
+                .map(|(k, &(c, w))| {
+                    let mut part = vec![0.0f32; out.len()];
+                    self.accumulate(i, c, w, rotation(i.index() as u64, k as u64), &mut part);
+                    part
+                })
+                .collect();
+            for part in &parts {
+                for (o, p) in out.iter_mut().zip(part) {
+                    *o += p;
+                }
+            }
+        } else {
+            for (k, &(c, w)) in points.iter().enumerate() {
+                self.accumulate(i, c, w, rotation(i.index() as u64, k as u64), out);
+            }
+        }
+        #[cfg(not(feature = "parallel"))]
         for (k, &(c, w)) in points.iter().enumerate() {
             self.accumulate(i, c, w, rotation(i.index() as u64, k as u64), out);
         }
