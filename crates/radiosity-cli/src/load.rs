@@ -29,8 +29,10 @@ fn mesh_file(path: &Path, metres_per_unit: f64, allow_outside_paths: bool) -> Re
         "obj" => {
             let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
             let mut read_mtl = |mtl: &str| -> std::result::Result<Vec<u8>, String> {
-                if !radiosity_io::scene_file::path_stays_inside(mtl) {
-                    return Err(format!("'{mtl}' leaves the scene's folder"));
+                if !allow_outside_paths && !radiosity_io::scene_file::path_stays_inside(mtl) {
+                    return Err(format!(
+                        "'{mtl}' leaves the scene's folder (pass --allow-outside-paths to allow it)"
+                    ));
                 }
                 std::fs::read(dir.join(mtl))
                     .map_err(|e| format!("cannot read {}: {e}", dir.join(mtl).display()))

@@ -1345,3 +1345,84 @@ fn near_field_must_be_a_non_negative_number() {
         assert_fails_cleanly(&dir, &args, &["--near-field"]);
     }
 }
+
+// ---------------------------------------------------------------------------------------
+// Scene formats and inspect (issue 3)
+// ---------------------------------------------------------------------------------------
+
+#[test]
+fn inspect_prints_objects_emitters_in_watts_and_lumens_cameras_and_warnings() {
+    let dir = TempDir::new("inspect");
+    let run = radiosity(&dir, &["inspect"]);
+    assert!(run.status.success(), "{}", run.stderr);
+    let out = &run.stdout;
+    // The light: π × 18.387 W/(m² sr) × 0.130 m × 0.105 m = 0.7885 W red, 112.7 lm in all.
+    assert!(out.contains("0.7885 / 0.5998 / 0.2896 W"), "{out}");
+    assert!(out.contains("112.7 lm"), "{out}");
+    assert!(
+        out.contains("red_wall") && out.contains("tall_block"),
+        "{out}"
+    );
+    assert!(
+        out.contains("cameras (1)") && out.contains("39.31°"),
+        "{out}"
+    );
+    assert!(
+        out.contains("warning:") && out.contains("not planar"),
+        "{out}"
+    );
+    assert!(out.contains("(0.5560, 0.5488, 0.5592) m"), "{out}");
+}
+
+#[test]
+fn a_toml_scene_sets_units_lights_in_lumens_and_solver_options() {
+    let dir = TempDir::new("toml");
+    small_scene(&dir);
+    dir.write(
+        "room.toml",
+        "[[mesh]]\nfile = \"scene.obj\"\nunits = \"m\"\n\n[[light]]\nmaterial = \"lamp\"\npower_lm = 358\n\n\
+[meshing]\nelements = 60\n\n[solver]\nsolver = \"progressive\"\n",
+    );
+    let run = radiosity(&dir, &["solve", "room.toml", "--json", "s.json"]);
+    assert!(run.status.success(), "{}", run.stderr);
+    let j = read_json(&dir.path.join("s.json"));
+    // 358 lm at 179 lm/W = 2 W (white, per channel).
+    let e = rgb3(&j["emitted_w"], "emitted_w");
+    assert!(
+        (e[0] - 2.0).abs() < 1e-9 && (e[2] - 2.0).abs() < 1e-9,
+        "{e:?}"
+    );
+    assert_eq!(j["solver"]["name"], "progressive");
+    assert!(f(&j["elements"], "elements") < 100.0);
+    // A flag overrides the file.
+    let run = radiosity(
+        &dir,
+        &[
+            "solve",
+            "room.toml",
+            "--solver",
+            "jacobi",
+            "--json",
+            "t.json",
+        ],
+    );
+    assert!(run.status.success(), "{}", run.stderr);
+    assert_eq!(
+        read_json(&dir.path.join("t.json"))["solver"]["name"],
+        "jacobi"
+    );
+    // An unknown key names the key, the file and the line.
+    dir.write("bad.toml", "[[mesh]]\nfile = \"scene.obj\"\nunit = \"m\"\n");
+    assert_fails_cleanly(
+        &dir,
+        &["solve", "bad.toml", "--csv", "x.csv"],
+        &["bad.toml:3", "unit"],
+    );
+    // A mesh outside the scene's folder needs the flag.
+    dir.write("out.toml", "[[mesh]]\nfile = \"../scene.obj\"\n");
+    assert_fails_cleanly(
+        &dir,
+        &["solve", "out.toml", "--csv", "x.csv"],
+        &["--allow-outside-paths"],
+    );
+}
