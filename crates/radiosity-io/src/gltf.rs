@@ -2661,6 +2661,21 @@ mod tests {
     }
 
     #[test]
+    /// Regression: the `gltf` crate's own GLB reader subtracts the 12-byte header from
+    /// the declared length without checking it, and panics on a header whose length
+    /// field is below 12. Our reader checks every length first.
+    fn glb_whose_declared_length_is_shorter_than_its_header_is_an_error_not_a_panic() {
+        let (bin, mut doc) = room();
+        let good = bin.glb(&mut doc);
+        for declared in [0u32, 1, 11] {
+            let mut bad = good.clone();
+            bad[8..12].copy_from_slice(&declared.to_le_bytes());
+            let err = parse_gltf(&bad, "test.glb", &mut no_files).unwrap_err();
+            assert_eq!(err.kind, ErrorKind::Parse, "{err}");
+        }
+    }
+
+    #[test]
     fn malformed_containers_are_errors() {
         let (bin, mut doc) = room();
         let good = bin.glb(&mut doc);
