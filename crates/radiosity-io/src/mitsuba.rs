@@ -1803,7 +1803,16 @@ impl Loader<'_> {
             };
             crate::obj::parse_obj(&bytes, &display, 1.0, &mut read_mtl)?
         };
-        self.desc.warnings.extend(obj.warnings);
+        // With a bsdf on the shape, the OBJ's own materials (and what it says about them)
+        // are replaced; other warnings (geometry) still apply.
+        let replaced = bsdf.is_some();
+        self.desc
+            .warnings
+            .extend(obj.warnings.into_iter().filter(|w| {
+                !(replaced
+                    && (w.message.contains("no material")
+                        || w.message.contains("material library")))
+            }));
         let fixed = bsdf.map(|b| self.material(Some(b), emission, name, e));
         let mut mapped: HashMap<u32, u32> = HashMap::new();
         let mut faces = Vec::new();

@@ -162,10 +162,10 @@ pub fn path_stays_inside(path: &str) -> bool {
         })
 }
 
-/// Parse a scene file. `read(path)` returns a referenced file's bytes (paths as written
-/// in the file, relative to its folder); `load_mesh(path, bytes, metres_per_unit)` parses
-/// a mesh file into a description (the caller picks the format by extension). Paths that
-/// leave the scene's folder are refused unless `allow_outside_paths`.
+/// Parse a scene file. `load_mesh(path, metres_per_unit)` reads and parses the mesh file
+/// at `path` (as written in the scene file, relative to its folder; the caller picks the
+/// format by extension) with the entry's unit. Paths that leave the scene's folder are
+/// refused unless `allow_outside_paths`.
 pub fn parse_scene_file(
     text: &[u8],
     file: &str,
