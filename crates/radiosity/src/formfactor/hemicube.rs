@@ -285,35 +285,27 @@ impl FormFactor for Hemicube<'_> {
                 }
             })
             .collect();
+        // Each hemicube lists what its pixels see; the lists are added to the row in a
+        // fixed order, so the row is the same whether the hemicubes ran in parallel
+        // (worth it when a row is computed on its own, as progressive refinement does
+        // without a stored matrix) or not.
+        let see = |(k, &(c, w)): (usize, &(Vec3, f64))| {
+            let r = self.resolution;
+            let mut seen = Vec::with_capacity(3 * r * r);
+            self.accumulate(i, c, w, rotation(i.index() as u64, k as u64), &mut seen);
+            seen
+        };
         #[cfg(feature = "parallel")]
-        if points.len() > 1 {
-            // The hemicubes of one row in parallel (a row computed on its own, as
-            // progressive refinement does without a stored matrix, then uses every
-            // core), each into its own buffer, added in a fixed order: the result does
-            // not depend on the thread count.
+        let lists: Vec<Vec<(u32, f32)>> = {
             use rayon::prelude::*;
-            let parts: Vec<Vec<f32>> = points
-                .par_iter()
-                .enumerate()
-                .map(|(k, &(c, w))| {
-                    let mut part = vec![0.0f32; out.len()];
-                    self.accumulate(i, c, w, rotation(i.index() as u64, k as u64), &mut part);
-                    part
-                })
-                .collect();
-            for part in &parts {
-                for (o, p) in out.iter_mut().zip(part) {
-                    *o += p;
-                }
-            }
-        } else {
-            for (k, &(c, w)) in points.iter().enumerate() {
-                self.accumulate(i, c, w, rotation(i.index() as u64, k as u64), out);
-            }
-        }
+            points.par_iter().enumerate().map(see).collect()
+        };
         #[cfg(not(feature = "parallel"))]
-        for (k, &(c, w)) in points.iter().enumerate() {
-            self.accumulate(i, c, w, rotation(i.index() as u64, k as u64), out);
+        let lists: Vec<Vec<(u32, f32)>> = points.iter().enumerate().map(see).collect();
+        for list in &lists {
+            for &(j, v) in list {
+                out[j as usize] += v;
+            }
         }
         if let Some(nf) = &self.near_field {
             let ii = i.index();
@@ -349,7 +341,16 @@ impl FormFactor for Hemicube<'_> {
 
 impl Hemicube<'_> {
     /// Add `weight` × the form factors seen by a hemicube at point `c` of element i.
-    fn accumulate(&self, i: ElementId, c: Vec3, weight: f64, angle: f64, out: &mut [f32]) {
+    /// The (element, weight × delta form factor) of every pixel that sees a front face,
+    /// in pixel order, from a hemicube at point `c` of element i.
+    fn accumulate(
+        &self,
+        i: ElementId,
+        c: Vec3,
+        weight: f64,
+        angle: f64,
+        out: &mut Vec<(u32, f32)>,
+    ) {
         let n = self.resolution;
         let h = n / 2;
         let nrm = self.mesh.element_normal[i.index()];
@@ -454,8 +455,10 @@ impl Hemicube<'_> {
                     let iw = 1.0 / w as f64;
                     let hx = (a.x * sa + a.y * sb + a.z) * iw + h0[0];
                     let hy = (b.x * sa + b.y * sb + b.z) * iw + h0[1];
-                    out[self.mesh.element_at_2d(FaceId(*face), [hx, hy]).index()] +=
-                        (weight * d) as f32;
+                    out.push((
+                        self.mesh.element_at_2d(FaceId(*face), [hx, hy]).0,
+                        (weight * d) as f32,
+                    ));
                 }
             }
         }
