@@ -156,6 +156,10 @@ pub struct CameraArgs {
     /// Horizontal field of view, degrees.
     #[arg(long, value_name = "DEGREES")]
     pub fov: Option<f64>,
+    /// Start from the scene's camera of this name (default: its first camera); the
+    /// flags above still override its parts.
+    #[arg(long, value_name = "NAME")]
+    pub camera: Option<String>,
 }
 
 fn parse_vec3(s: &str) -> Result<[f64; 3], String> {

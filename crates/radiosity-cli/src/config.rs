@@ -115,7 +115,24 @@ pub fn solve_config(o: &SolveOptions, metres_per_unit: f64, file: &FileOptions) 
 /// The camera: the scene's first camera (or one framing the scene from −z), with any
 /// flag overriding its part. Flags are in the scene's unit.
 pub fn camera(scene: &Scene, c: &CameraArgs, metres_per_unit: f64) -> Result<Camera> {
-    let base = match scene.cameras().first() {
+    let chosen = match &c.camera {
+        Some(name) => match scene.cameras().iter().find(|cam| &cam.name == name) {
+            Some(cam) => Some(cam),
+            None => {
+                let names: Vec<&str> = scene.cameras().iter().map(|c| c.name.as_str()).collect();
+                bail!(
+                    "--camera {name}: the scene has no camera of that name (it has: {})",
+                    if names.is_empty() {
+                        "none".to_string()
+                    } else {
+                        names.join(", ")
+                    }
+                );
+            }
+        },
+        None => scene.cameras().first(),
+    };
+    let base = match chosen {
         Some(cam) => cam.clone(),
         None => {
             let b = scene.bounds();

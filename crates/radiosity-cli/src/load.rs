@@ -50,7 +50,8 @@ fn mesh_file(path: &Path, metres_per_unit: f64, allow_outside_paths: bool) -> Re
                 std::fs::read(dir.join(uri))
                     .map_err(|e| format!("cannot read {}: {e}", dir.join(uri).display()))
             };
-            let mut d = radiosity_io::gltf::parse_gltf(&bytes, &name, &mut read)?;
+            let mut d =
+                radiosity_io::gltf::parse_gltf_with(&bytes, &name, allow_outside_paths, &mut read)?;
             // glTF is in metres; a scene file's `units` (or --units) still scales it.
             d.metres_per_unit = metres_per_unit;
             Ok(d)

@@ -1426,3 +1426,32 @@ fn a_toml_scene_sets_units_lights_in_lumens_and_solver_options() {
         &["--allow-outside-paths"],
     );
 }
+
+#[test]
+fn camera_by_name_and_an_unknown_name_fails_before_solving() {
+    let dir = TempDir::new("camera-name");
+    let run = assert_fails_cleanly(
+        &dir,
+        &["render", "--camera", "nope", "-o", "x.png"],
+        &["nope", "cornell"],
+    );
+    assert!(!run.stderr.contains("form_factors"), "{}", run.stderr);
+    let run = radiosity(
+        &dir,
+        &[
+            "render",
+            "--camera",
+            "cornell",
+            "--elements",
+            "100",
+            "--width",
+            "16",
+            "--height",
+            "16",
+            "-o",
+            "y.png",
+        ],
+    );
+    assert!(run.status.success(), "{}", run.stderr);
+    assert!(dir.path.join("y.png").exists());
+}

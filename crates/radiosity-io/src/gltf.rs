@@ -129,6 +129,18 @@ pub fn parse_gltf(
     file: &str,
     read: &mut dyn FnMut(&str) -> Result<Vec<u8>, String>,
 ) -> Result<SceneDesc> {
+    parse_gltf_with(bytes, file, false, read)
+}
+
+/// [`parse_gltf`], with `allow_outside_paths` letting buffer and image URIs be absolute
+/// or climb out of the scene folder through `..` (the user's explicit choice; other URI
+/// schemes stay refused).
+pub fn parse_gltf_with(
+    bytes: &[u8],
+    file: &str,
+    allow_outside_paths: bool,
+    read: &mut dyn FnMut(&str) -> Result<Vec<u8>, String>,
+) -> Result<SceneDesc> {
     let container = split_container(bytes, file)?;
     let unsupported = check_extensions(container.json, file, container.is_glb)?;
     let root: json::Root = serde_json::from_slice(container.json)
@@ -138,6 +150,7 @@ pub fn parse_gltf(
         root: &root,
         file,
         bin: container.bin,
+        allow_outside_paths,
         read,
         buffers: (0..root.buffers.len()).map(|_| None).collect(),
         desc: SceneDesc {
@@ -535,6 +548,8 @@ struct Loader<'a, 'r> {
     root: &'a json::Root,
     file: &'a str,
     bin: Option<&'a [u8]>,
+    /// URIs may leave the scene folder.
+    allow_outside_paths: bool,
     read: &'r mut dyn FnMut(&str) -> Result<Vec<u8>, String>,
     /// Loaded buffers, each truncated to its `byteLength`.
     buffers: Vec<Option<Cow<'a, [u8]>>>,
@@ -1140,7 +1155,7 @@ impl<'a> Loader<'a, '_> {
                 .map(UriSource::Data)
                 .map_err(|e| self.error(format!("{what}: invalid data: URI: {e}")));
         }
-        relative_path(uri)
+        relative_path(uri, self.allow_outside_paths)
             .map(UriSource::File)
             .map_err(|e| self.error(format!("{what}: uri {}: {e}", show(uri))))
     }
@@ -1662,7 +1677,7 @@ fn percent_decode(text: &str) -> Vec<u8> {
 }
 
 /// A URI reference as a relative path inside the scene folder, percent-decoded.
-fn relative_path(uri: &str) -> std::result::Result<String, String> {
+fn relative_path(uri: &str, allow_outside: bool) -> std::result::Result<String, String> {
     let escapes = "path escapes the scene folder: only relative paths without '..' are allowed";
     let end = uri.find(['?', '#']).unwrap_or(uri.len());
     let reference = uri.get(..end).unwrap_or(uri);
@@ -1685,8 +1700,14 @@ fn relative_path(uri: &str) -> std::result::Result<String, String> {
     if path.is_empty() {
         return Err("empty path".to_owned());
     }
+    if path.contains('\0') {
+        return Err(escapes.to_owned());
+    }
+    if allow_outside {
+        return Ok(path);
+    }
     let drive = path.as_bytes().get(1) == Some(&b':');
-    if path.starts_with(['/', '\\']) || drive || path.contains('\0') {
+    if path.starts_with(['/', '\\']) || drive {
         return Err(escapes.to_owned());
     }
     if path.split(['/', '\\']).any(|part| part == "..") {
@@ -2750,9 +2771,13 @@ mod tests {
             assert_eq!(decode_base64(&b64(&data)).unwrap(), data);
         }
         assert_eq!(decode_data_uri("data:,a%20b").unwrap(), b"a b");
-        assert_eq!(relative_path("a/b%20c.bin").unwrap(), "a/b c.bin");
-        assert_eq!(relative_path("a.bin?x#y").unwrap(), "a.bin");
-        assert_eq!(relative_path("..a/b..").unwrap(), "..a/b..");
+        assert_eq!(relative_path("a/b%20c.bin", false).unwrap(), "a/b c.bin");
+        assert_eq!(relative_path("a.bin?x#y", false).unwrap(), "a.bin");
+        assert_eq!(relative_path("..a/b..", false).unwrap(), "..a/b..");
+        // Only with the user's explicit permission may a path leave the folder.
+        assert!(relative_path("../x.bin", false).is_err());
+        assert_eq!(relative_path("../x.bin", true).unwrap(), "../x.bin");
+        assert!(relative_path("https://x/y.bin", true).is_err());
         let mut names = Names::default();
         let got: Vec<String> = ["a", "a", "a.2", "a", "b"]
             .iter()
