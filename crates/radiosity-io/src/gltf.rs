@@ -2786,18 +2786,6 @@ mod tests {
         assert_eq!(got, ["a", "a.2", "a.2.2", "a.3", "b"]);
     }
 
-    /// Deterministic pseudo-random numbers.
-    struct Rng(radiosity::math::SplitMix64);
-
-    impl Rng {
-        fn next(&mut self) -> u64 {
-            self.0.next_u64()
-        }
-        fn below(&mut self, n: usize) -> usize {
-            (self.next() % n.max(1) as u64) as usize
-        }
-    }
-
     const TOKENS: &[&str] = &[
         "0",
         "1",
@@ -2848,14 +2836,14 @@ mod tests {
         "\u{e9}",
     ];
 
-    fn mutate(rng: &mut Rng, base: &[u8]) -> Vec<u8> {
+    fn mutate(rng: &mut radiosity::math::SplitMix64, base: &[u8]) -> Vec<u8> {
         let mut bytes = base.to_vec();
         for _ in 0..1 + rng.below(3) {
             let at = rng.below(bytes.len() + 1);
             match rng.below(7) {
                 0 | 1 => {
                     if let Some(b) = bytes.get_mut(at) {
-                        *b = rng.next() as u8;
+                        *b = rng.next_u64() as u8;
                     }
                 }
                 2 => bytes.truncate(at),
@@ -2873,7 +2861,7 @@ mod tests {
                         0 => 0,
                         1 => u32::MAX,
                         2 => rng.below(256) as u32,
-                        _ => rng.next() as u32,
+                        _ => rng.next_u64() as u32,
                     };
                     for (i, b) in value.to_le_bytes().into_iter().enumerate() {
                         if let Some(slot) = bytes.get_mut(at + i) {
@@ -2978,7 +2966,7 @@ mod tests {
         external_doc["buffers"][0]["uri"] = json!("fuzz.bin");
         let external_json = serde_json::to_vec_pretty(&external_doc).unwrap();
 
-        let mut rng = Rng(radiosity::math::SplitMix64(0x61_7446));
+        let mut rng = radiosity::math::SplitMix64(0x61_7446);
         for file in ["fuzz.glb", "fuzz.gltf"] {
             let (mut oks, mut errs) = (0, 0);
             for _ in 0..2500 {

@@ -1398,18 +1398,6 @@ f 1 2 3
         );
     }
 
-    /// Deterministic pseudo-random numbers.
-    struct Rng(radiosity::math::SplitMix64);
-
-    impl Rng {
-        fn next(&mut self) -> u64 {
-            self.0.next_u64()
-        }
-        fn below(&mut self, n: usize) -> usize {
-            (self.next() % n.max(1) as u64) as usize
-        }
-    }
-
     const TOKENS: &[&str] = &[
         "f",
         "v",
@@ -1448,14 +1436,14 @@ f 1 2 3
         "",
     ];
 
-    fn mutate(rng: &mut Rng, base: &[u8]) -> Vec<u8> {
+    fn mutate(rng: &mut radiosity::math::SplitMix64, base: &[u8]) -> Vec<u8> {
         let mut bytes = base.to_vec();
         for _ in 0..1 + rng.below(4) {
             let at = rng.below(bytes.len() + 1);
             match rng.below(6) {
                 0 => {
                     if let Some(b) = bytes.get_mut(at) {
-                        *b = rng.next() as u8;
+                        *b = rng.next_u64() as u8;
                     }
                 }
                 1 => bytes.truncate(at),
@@ -1514,7 +1502,7 @@ f 1 2 3
         let desc = parse_with(obj, &[("base.mtl", base_mtl)]).unwrap();
         assert_eq!(vertices(&desc).len(), 4);
 
-        let mut rng = Rng(radiosity::math::SplitMix64(0x5EED));
+        let mut rng = radiosity::math::SplitMix64(0x5EED);
         let (mut oks, mut errs) = (0, 0);
         for _ in 0..4000 {
             let obj_bytes = mutate(&mut rng, obj.as_bytes());

@@ -120,6 +120,11 @@ impl SplitMix64 {
     pub fn next_f64(&mut self) -> f64 {
         (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
     }
+    /// A number in `0..n` (0 when n is 0); slightly biased for huge n, fine for tests
+    /// and jitter.
+    pub fn below(&mut self, n: usize) -> usize {
+        (self.next_u64() % n.max(1) as u64) as usize
+    }
 }
 
 /// SplitMix64's finaliser: a bijective, well-mixed hash of 64 bits.
