@@ -21,21 +21,27 @@ fn extension(path: &Path) -> String {
         .unwrap_or_default()
 }
 
+/// A file referenced by a scene file, relative to the scene's folder; the loaders turn
+/// the message into their own located error.
+fn read_beside(dir: &Path, rel: &str) -> std::result::Result<Vec<u8>, String> {
+    let p = dir.join(rel);
+    std::fs::read(&p).map_err(|e| format!("cannot read {}: {e}", p.display()))
+}
+
 /// Parse one mesh file (OBJ) given its bytes' path; `metres_per_unit` from the caller.
 fn mesh_file(path: &Path, metres_per_unit: f64, allow_outside_paths: bool) -> Result<SceneDesc> {
     let name = path.display().to_string();
     let bytes = std::fs::read(path).with_context(|| format!("cannot read {name}"))?;
+    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     match extension(path).as_str() {
         "obj" => {
-            let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
             let mut read_mtl = |mtl: &str| -> std::result::Result<Vec<u8>, String> {
                 if !allow_outside_paths && !radiosity_io::scene_file::path_stays_inside(mtl) {
                     return Err(format!(
                         "'{mtl}' leaves the scene's folder (pass --allow-outside-paths to allow it)"
                     ));
                 }
-                std::fs::read(dir.join(mtl))
-                    .map_err(|e| format!("cannot read {}: {e}", dir.join(mtl).display()))
+                read_beside(&dir, mtl)
             };
             Ok(radiosity_io::obj::parse_obj(
                 &bytes,
@@ -45,11 +51,7 @@ fn mesh_file(path: &Path, metres_per_unit: f64, allow_outside_paths: bool) -> Re
             )?)
         }
         "gltf" | "glb" => {
-            let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-            let mut read = |uri: &str| -> std::result::Result<Vec<u8>, String> {
-                std::fs::read(dir.join(uri))
-                    .map_err(|e| format!("cannot read {}: {e}", dir.join(uri).display()))
-            };
+            let mut read = |uri: &str| read_beside(&dir, uri);
             let mut d =
                 radiosity_io::gltf::parse_gltf_with(&bytes, &name, allow_outside_paths, &mut read)?;
             // glTF is in metres; a scene file's `units` (or --units) still scales it.
@@ -57,11 +59,7 @@ fn mesh_file(path: &Path, metres_per_unit: f64, allow_outside_paths: bool) -> Re
             Ok(d)
         }
         "xml" => {
-            let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-            let mut read = |rel: &str| -> std::result::Result<Vec<u8>, String> {
-                std::fs::read(dir.join(rel))
-                    .map_err(|e| format!("cannot read {}: {e}", dir.join(rel).display()))
-            };
+            let mut read = |rel: &str| read_beside(&dir, rel);
             let options = radiosity_io::mitsuba::MitsubaOptions {
                 allow_outside_paths,
                 ..Default::default()

@@ -198,28 +198,14 @@ pub fn solve(scene: &Scene, config: &Config, obs: &dyn Observer) -> Result<Outco
             points,
             near_field,
         } => {
-            let rc = RayCast::new(
-                scene.geometry(),
-                &mesh,
-                &bvh_data.0,
-                &bvh_data.1,
-                NEAR_FIELD_RAYS,
-                1,
-            )?;
+            let rc = RayCast::new(&mesh, &bvh_data.0, &bvh_data.1, NEAR_FIELD_RAYS, 1)?;
             hemicube = Hemicube::new(scene.geometry(), &mesh, resolution)?
                 .with_points(points)?
                 .with_near_field(rc, near_field);
             &hemicube
         }
         Method::RayCast { samples, seed } => {
-            raycast = RayCast::new(
-                scene.geometry(),
-                &mesh,
-                &bvh_data.0,
-                &bvh_data.1,
-                samples,
-                seed,
-            )?;
+            raycast = RayCast::new(&mesh, &bvh_data.0, &bvh_data.1, samples, seed)?;
             &raycast
         }
     };

@@ -57,7 +57,7 @@ fn raycast_check(scene: &radiosity::scene::Scene, exact: f64) {
     let m = mesh(scene, 0.125);
     let (tris, face) = radiosity::pipeline::scene_triangles(scene);
     let bvh = Bvh::build(&tris);
-    let rc = RayCast::new(scene.geometry(), &m, &bvh, &face, 16, 7).unwrap();
+    let rc = RayCast::new(&m, &bvh, &face, 16, 7).unwrap();
     let n = m.len();
     let f = face_to_face(
         &m,
@@ -94,7 +94,7 @@ fn raycast_rows_of_a_closed_box_sum_to_one_and_are_reciprocal() {
     let m = mesh(&s, 0.25);
     let (tris, face) = radiosity::pipeline::scene_triangles(&s);
     let bvh = Bvh::build(&tris);
-    let rc = RayCast::new(s.geometry(), &m, &bvh, &face, 16, 1).unwrap();
+    let rc = RayCast::new(&m, &bvh, &face, 16, 1).unwrap();
     let f = FormFactorMatrix::compute(&rc, m.len(), u128::MAX, &|_| {}).unwrap();
     let st = f.stats(&m.element_area);
     eprintln!("{st:?}");

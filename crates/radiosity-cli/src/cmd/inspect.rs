@@ -3,7 +3,6 @@
 use crate::args::InspectArgs;
 use anyhow::Result;
 use radiosity::scene::summary::SceneSummary;
-use radiosity::scene::Scene;
 
 pub fn run(args: &InspectArgs) -> Result<()> {
     let loaded = crate::load::scene(
@@ -12,13 +11,7 @@ pub fn run(args: &InspectArgs) -> Result<()> {
         args.scene.allow_outside_paths,
     )?;
     let desc = loaded.desc;
-    for w in &desc.warnings {
-        println!("warning: {w}");
-    }
-    let scene = Scene::build(&desc)?;
-    for w in &scene.warnings()[desc.warnings.len()..] {
-        println!("warning: {w}");
-    }
+    let scene = super::build_scene(&desc, |w| println!("warning: {w}"))?;
     let s = SceneSummary::of(&desc, &scene);
     println!("objects ({}):", s.objects.len());
     println!(

@@ -11,7 +11,7 @@ use crate::progress::Reporter;
 use anyhow::{bail, Context, Result};
 use radiosity::math::photometry;
 use radiosity::pipeline::{self, Config, Outcome};
-use radiosity::scene::{Scene, SceneDesc};
+use radiosity::scene::{Scene, SceneDesc, Warning};
 use radiosity_io::scene_file::FileOptions;
 use std::path::Path;
 use std::time::Instant;
@@ -24,6 +24,17 @@ pub struct Solved {
     pub outcome: Outcome,
 }
 
+/// Validate a description, showing every warning once: the loader's first, so that they
+/// are seen even when validation fails, then validation's own.
+pub fn build_scene(desc: &SceneDesc, mut show: impl FnMut(&Warning)) -> Result<Scene> {
+    desc.warnings.iter().for_each(&mut show);
+    let scene = Scene::build(desc)?;
+    scene.warnings()[desc.warnings.len()..]
+        .iter()
+        .for_each(show);
+    Ok(scene)
+}
+
 /// Read and build the scene, printing its warnings.
 pub fn load_scene(args: &SceneArgs, rep: &Reporter) -> Result<(SceneDesc, Scene, FileOptions)> {
     let t = Instant::now();
@@ -33,14 +44,7 @@ pub fn load_scene(args: &SceneArgs, rep: &Reporter) -> Result<(SceneDesc, Scene,
         args.allow_outside_paths,
     )?;
     let (desc, options) = (loaded.desc, loaded.options);
-    // Loader warnings first, so that they are seen even when validation fails.
-    for w in &desc.warnings {
-        eprintln!("warning: {w}");
-    }
-    let scene = Scene::build(&desc)?;
-    for w in &scene.warnings()[desc.warnings.len()..] {
-        eprintln!("warning: {w}");
-    }
+    let scene = build_scene(&desc, |w| eprintln!("warning: {w}"))?;
     rep.record("load", t.elapsed());
     let p = scene.emitted_power();
     eprintln!(

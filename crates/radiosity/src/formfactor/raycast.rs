@@ -23,7 +23,7 @@ use super::FormFactor;
 use crate::accel::{Bvh, Ray};
 use crate::error::{Error, ErrorKind, Result};
 use crate::geometry::polygon::clip_to_halfspace;
-use crate::geometry::{ElementId, ElementKind, Geometry, Mesh};
+use crate::geometry::{ElementId, ElementKind, Mesh};
 use crate::math::{SplitMix64, Vec3};
 
 /// Ray-cast form factors over a mesh.
@@ -42,7 +42,6 @@ impl<'a> RayCast<'a> {
     /// Ray casting over `mesh`, with `bvh` built over the triangles of the scene's faces
     /// and `tri_face[t]` the face of triangle t.
     pub fn new(
-        _geometry: &'a Geometry,
         mesh: &'a Mesh,
         bvh: &'a Bvh,
         tri_face: &'a [u32],
