@@ -73,6 +73,8 @@ pub enum Phase {
     Solve,
     /// Row sums without a stored matrix (for the energy balance).
     RowSums,
+    /// View factors between faces ([`crate::viewfactor::compute`]); work counted in pairs.
+    ViewFactors,
 }
 
 impl Phase {
@@ -84,6 +86,7 @@ impl Phase {
             Phase::FormFactors => "form_factors",
             Phase::Solve => "solve",
             Phase::RowSums => "row_sums",
+            Phase::ViewFactors => "view_factors",
         }
     }
 }

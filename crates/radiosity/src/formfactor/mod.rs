@@ -10,6 +10,7 @@
 //! scene).
 
 pub mod analytic;
+pub mod contour;
 pub mod hemicube;
 pub mod raycast;
 

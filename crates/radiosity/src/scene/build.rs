@@ -20,7 +20,7 @@ struct Pending {
     area: f64,
 }
 
-pub(super) fn build(desc: &SceneDesc) -> Result<Scene> {
+pub(super) fn build(desc: &SceneDesc, require_emitter: bool) -> Result<Scene> {
     let scale = desc.metres_per_unit;
     if !(scale.is_finite() && scale > 0.0) {
         return Err(Error::new(
@@ -186,7 +186,7 @@ pub(super) fn build(desc: &SceneDesc) -> Result<Scene> {
             m.emission.max_channel() * p.area * if m.two_sided { 2.0 } else { 1.0 }
         })
         .sum();
-    if emitted <= 0.0 {
+    if require_emitter && emitted <= 0.0 {
         return Err(Error::new(
             ErrorKind::InvalidScene,
             "the scene has no emitter: no face uses a material with emission > 0 \

@@ -94,7 +94,12 @@ impl Scene {
     /// polygons are split into triangles (with a warning); other polygons of more than 4
     /// vertices, or non-convex quads, are triangulated.
     pub fn build(desc: &SceneDesc) -> Result<Scene> {
-        build::build(desc)
+        build::build(desc, true)
+    }
+    /// [`Scene::build`] without the emitter rule: for geometry-only work such as view
+    /// factors, where nothing needs to emit.
+    pub fn build_geometry(desc: &SceneDesc) -> Result<Scene> {
+        build::build(desc, false)
     }
     /// Positions, faces and surfaces, in metres.
     pub fn geometry(&self) -> &Geometry {

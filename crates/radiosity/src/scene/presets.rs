@@ -236,6 +236,68 @@ pub fn cornell_box() -> Scene {
     Scene::build(&cornell_box_desc()).expect("the Cornell box preset is a valid scene")
 }
 
+/// A closed cube of side 1 m with each wall split into `k × k` square quads facing
+/// inwards (`6 k²` faces), white (reflectance 0.5), emitting nothing: the benchmark
+/// enclosure for view factors. Objects are named for the walls: `z0` (floor), `z1`,
+/// `y0`, `y1`, `x0`, `x1`; faces are numbered wall by wall in that order, row by row.
+pub fn subdivided_box_desc(k: usize) -> SceneDesc {
+    let k = k.max(1);
+    let mut d = SceneDesc {
+        metres_per_unit: 1.0,
+        materials: vec![MaterialDesc {
+            name: "white".into(),
+            reflectance: Rgb::new(0.5, 0.5, 0.5),
+            emission: Rgb::ZERO,
+            two_sided: false,
+            source: SourceLoc {
+                file: "<box>".into(),
+                line: 0,
+            },
+        }],
+        ..Default::default()
+    };
+    // (name, origin, u, v) with u × v the inward normal.
+    let walls = [
+        ("z0", Vec3::ZERO, Vec3::X, Vec3::Y),
+        ("z1", Vec3::Z, Vec3::Y, Vec3::X),
+        ("y0", Vec3::ZERO, Vec3::Z, Vec3::X),
+        ("y1", Vec3::Y, Vec3::X, Vec3::Z),
+        ("x0", Vec3::ZERO, Vec3::Y, Vec3::Z),
+        ("x1", Vec3::X, Vec3::Z, Vec3::Y),
+    ];
+    let h = 1.0 / k as f64;
+    let mut line = 0;
+    for (name, o, u, v) in walls {
+        let base = d.positions.len() as u32;
+        for b in 0..=k {
+            for a in 0..=k {
+                d.positions
+                    .push(o + u * (a as f64 * h) + v * (b as f64 * h));
+            }
+        }
+        let id = |a: usize, b: usize| base + (b * (k + 1) + a) as u32;
+        let mut faces = Vec::with_capacity(k * k);
+        for b in 0..k {
+            for a in 0..k {
+                line += 1;
+                faces.push(FaceDesc {
+                    vertices: vec![id(a, b), id(a + 1, b), id(a + 1, b + 1), id(a, b + 1)],
+                    material: 0,
+                    source: SourceLoc {
+                        file: "<box>".into(),
+                        line,
+                    },
+                });
+            }
+        }
+        d.objects.push(ObjectDesc {
+            name: name.into(),
+            faces,
+        });
+    }
+    d
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

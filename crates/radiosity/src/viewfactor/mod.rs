@@ -6,8 +6,37 @@
 //! View factor `F_ij` (dimensionless, 0..1): the fraction of the diffuse energy leaving
 //! face i that reaches face j directly. Reciprocity: `A_i F_ij = A_j F_ji` (m²). In a
 //! closed enclosure each row sums to 1.
+//!
+//! [`compute`] fills the matrix between the faces of a [`Geometry`]:
+//!
+//! * **Unoccluded factors, error-controlled.** Each unordered pair is computed once (so
+//!   `A_i F_ij = A_j F_ji` holds to rounding) and is exactly 0 when the faces are coplanar
+//!   or one lies behind the other. Pairs that are close for their size — `(R_i + R_j) / d
+//!   ≥ 0.6` with R the faces' radii about their centroids and d the centroid distance —
+//!   shared edges and vertices, and pairs partly behind each other's plane get the exact
+//!   contour integral ([`crate::formfactor::contour`]). The others get a product of
+//!   n × n-point Gauss rules over both faces, the order rising from a start set by the
+//!   ratio until two successive orders agree within the relative `tolerance`; the
+//!   entry's error estimate is that difference (the lower order's error, in practice a
+//!   bound on the higher order's), but never less than `tolerance × F_ij`. Past order 6
+//!   the contour integral is used.
+//! * **Occlusion, partial.** When some face could block a pair (the scene is not convex;
+//!   [`Occlusion::Auto`]), the kernel-weighted visible fraction `V ∈ [0, 1]` is estimated
+//!   from rays between stratified points on the two faces, in batches, until its standard
+//!   error is below [`VisibilityOptions::target_error`] or the sample budget is spent;
+//!   `F_ij = V · F_ij(unoccluded)`, so `F_occluded ≤ F_unoccluded` always holds. The
+//!   entry's error adds `F_unoccluded ·` (standard error of V) to the quadrature error.
+//!   Results depend on the seed, never on the number of threads.
 
+mod enforce;
+mod pair;
+
+pub use enforce::Change;
+
+use crate::accel::Bvh;
 use crate::error::{Error, ErrorKind, Result};
+use crate::geometry::Geometry;
+use pair::{PairKind, Poly, Rules, Unoccluded, Visibility};
 
 /// A sparse view factor matrix in compressed rows (CSR), with an error per entry.
 ///
@@ -60,14 +89,17 @@ impl ViewFactors {
                 ));
             }
         }
-        if let Some(k) = values
-            .iter()
-            .position(|v| !(*v >= 0.0 && *v <= 1.0 + 1e-9))
-        {
-            return bad(format!("view factor entry {k}: {} is outside [0, 1]", values[k]));
+        if let Some(k) = values.iter().position(|v| !(*v >= 0.0 && *v <= 1.0 + 1e-9)) {
+            return bad(format!(
+                "view factor entry {k}: {} is outside [0, 1]",
+                values[k]
+            ));
         }
         if let Some(k) = errors.iter().position(|e| !(*e >= 0.0) || !e.is_finite()) {
-            return bad(format!("view factor entry {k}: error {} must be ≥ 0", errors[k]));
+            return bad(format!(
+                "view factor entry {k}: error {} must be ≥ 0",
+                errors[k]
+            ));
         }
         Ok(ViewFactors {
             areas,
@@ -128,3 +160,469 @@ impl ViewFactors {
         (&self.indptr, &self.indices, &self.values, &self.errors)
     }
 }
+
+/// When to estimate occlusion.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Occlusion {
+    /// Sample visibility unless no face can block any pair (every face has all of the
+    /// scene on its front side, as inside a convex enclosure). The default.
+    Auto,
+    /// Always sample visibility.
+    Always,
+    /// Never: unoccluded factors.
+    Never,
+}
+
+/// How visibility is sampled per pair.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VisibilityOptions {
+    /// Strata per side and face: a batch is `strata²` rays (default 4, i.e. 16 rays).
+    pub strata: usize,
+    /// Batches always cast (default 4; at least 2, for an error estimate).
+    pub min_batches: usize,
+    /// Rays at most per pair (default 1024).
+    pub max_samples: usize,
+    /// Stop when the standard error of the visible fraction is below this (default 0.005,
+    /// dimensionless).
+    pub target_error: f64,
+}
+
+impl Default for VisibilityOptions {
+    fn default() -> Self {
+        VisibilityOptions {
+            strata: 4,
+            min_batches: 4,
+            max_samples: 1024,
+            target_error: 0.005,
+        }
+    }
+}
+
+/// Settings of [`compute`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Options {
+    /// Relative accuracy asked of each unoccluded entry (default 1e-9; 1e-12 ≤ t < 1).
+    pub tolerance: f64,
+    /// Occlusion handling (default [`Occlusion::Auto`]).
+    pub occlusion: Occlusion,
+    /// Visibility sampling.
+    pub visibility: VisibilityOptions,
+    /// Seed of the visibility samples (default 1).
+    pub seed: u64,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            tolerance: 1e-9,
+            occlusion: Occlusion::Auto,
+            visibility: VisibilityOptions::default(),
+            seed: 1,
+        }
+    }
+}
+
+/// What [`compute`] did.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ComputeStats {
+    /// Unordered pairs considered, `n (n − 1) / 2`.
+    pub pairs: u64,
+    /// Pairs exactly 0 by orientation (coplanar, behind).
+    pub zero_pairs: u64,
+    /// Pairs by the contour integral.
+    pub contour_pairs: u64,
+    /// Pairs by area quadrature, by order (index = order).
+    pub area_pairs: [u64; 7],
+    /// Whether visibility was sampled.
+    pub occlusion_sampled: bool,
+    /// Rays cast for visibility.
+    pub rays: u64,
+    /// Pairs whose visibility was partial (some rays blocked, some not).
+    pub partial_pairs: u64,
+    /// Pairs found fully blocked (every ray blocked).
+    pub blocked_pairs: u64,
+}
+
+fn check_options(o: &Options) -> Result<()> {
+    let bad = |m: String| Err(Error::new(ErrorKind::InvalidConfig, m));
+    if !(o.tolerance >= 1e-12 && o.tolerance < 1.0) {
+        return bad(format!(
+            "view factor tolerance {} must be in [1e-12, 1) (relative; typical 1e-9)",
+            o.tolerance
+        ));
+    }
+    let v = &o.visibility;
+    if v.strata == 0 || v.strata > 64 {
+        return bad(format!("visibility strata {} must be in 1..=64", v.strata));
+    }
+    if !(v.target_error >= 0.0 && v.target_error.is_finite()) {
+        return bad(format!(
+            "visibility target error {} must be finite and ≥ 0",
+            v.target_error
+        ));
+    }
+    if v.max_samples < v.strata * v.strata * 2 {
+        return bad(format!(
+            "visibility sample budget {} must allow at least two batches of {} rays",
+            v.max_samples,
+            v.strata * v.strata
+        ));
+    }
+    Ok(())
+}
+
+/// True when no face can block a pair: every vertex of the scene is on or in front of
+/// every face's plane (the inside of a convex enclosure, or a single convex object seen
+/// from outside is not: its faces face away from each other and are 0 anyway).
+pub fn is_unobstructed(geometry: &Geometry) -> bool {
+    let scale = geometry.bounds().diagonal().max(f64::MIN_POSITIVE);
+    let eps = 1e-9 * scale;
+    geometry.faces.iter().all(|f| {
+        let o = geometry.positions[f.vertices[0] as usize];
+        geometry
+            .positions
+            .iter()
+            .all(|p| (*p - o).dot(f.normal) >= -eps)
+    })
+}
+
+/// The view factor matrix between all faces of `geometry` (m; faces as validated by
+/// [`Scene::build`](crate::scene::Scene::build)). `progress(pairs_done, pairs_total)` is
+/// called now and then, from worker threads.
+pub fn compute(
+    geometry: &Geometry,
+    options: &Options,
+    progress: &(dyn Fn(u64, u64) + Sync),
+) -> Result<(ViewFactors, ComputeStats)> {
+    check_options(options)?;
+    let n = geometry.faces.len();
+    if n > u32::MAX as usize {
+        return Err(Error::new(ErrorKind::InvalidConfig, "too many faces"));
+    }
+    let polys: Vec<Poly> = (0..n)
+        .map(|f| {
+            let (p, k) = geometry.face_points(crate::geometry::FaceId(f as u32));
+            Poly::new(&p[..k])
+        })
+        .collect();
+    let rules = Rules::new(&polys);
+    let unocc = Unoccluded {
+        polys: &polys,
+        rules: &rules,
+        tolerance: options.tolerance,
+    };
+    let sample = match options.occlusion {
+        Occlusion::Never => false,
+        Occlusion::Always => true,
+        Occlusion::Auto => !is_unobstructed(geometry),
+    };
+    let (tris, tri_face) = if sample {
+        triangles(geometry)
+    } else {
+        (Vec::new(), Vec::new())
+    };
+    let bvh = Bvh::build(&tris);
+    let vis = Visibility {
+        bvh: &bvh,
+        tri_face: &tri_face,
+        polys: &polys,
+        options: options.visibility,
+        seed: options.seed,
+    };
+    let total = (n as u64) * (n.saturating_sub(1) as u64) / 2;
+    let done = std::sync::atomic::AtomicU64::new(0);
+    // Row i's upper part: (j, A_i F_ij in m², its error in m²) for j > i.
+    let row = |i: usize| -> (Vec<(u32, f64, f32)>, ComputeStats) {
+        let mut st = ComputeStats::default();
+        let mut out = Vec::new();
+        for j in i + 1..n {
+            let (af, kind) = unocc.pair(i, j);
+            match kind {
+                PairKind::Zero => st.zero_pairs += 1,
+                PairKind::Contour => st.contour_pairs += 1,
+                PairKind::Area(k) => st.area_pairs[k as usize] += 1,
+            }
+            if af.value <= 0.0 {
+                continue;
+            }
+            let (mut value, mut error) = (af.value, af.error);
+            if sample {
+                let (frac, se, rays) = vis.fraction(i, j);
+                st.rays += rays as u64;
+                if frac <= 0.0 && se == 0.0 {
+                    st.blocked_pairs += 1;
+                    continue;
+                }
+                if frac < 1.0 {
+                    st.partial_pairs += 1;
+                }
+                error = error * frac + value * se;
+                value *= frac;
+            }
+            out.push((j as u32, value, error as f32));
+        }
+        let pairs = (n - 1 - i) as u64;
+        let d = done.fetch_add(pairs, std::sync::atomic::Ordering::Relaxed) + pairs;
+        progress(d, total);
+        (out, st)
+    };
+    #[cfg(feature = "parallel")]
+    let rows: Vec<(Vec<(u32, f64, f32)>, ComputeStats)> = {
+        use rayon::prelude::*;
+        (0..n).into_par_iter().with_max_len(1).map(row).collect()
+    };
+    #[cfg(not(feature = "parallel"))]
+    let rows: Vec<(Vec<(u32, f64, f32)>, ComputeStats)> = (0..n).map(row).collect();
+
+    let mut stats = ComputeStats {
+        pairs: total,
+        occlusion_sampled: sample,
+        ..ComputeStats::default()
+    };
+    for (_, st) in &rows {
+        stats.zero_pairs += st.zero_pairs;
+        stats.contour_pairs += st.contour_pairs;
+        for k in 0..7 {
+            stats.area_pairs[k] += st.area_pairs[k];
+        }
+        stats.rays += st.rays;
+        stats.partial_pairs += st.partial_pairs;
+        stats.blocked_pairs += st.blocked_pairs;
+    }
+    let areas: Vec<f64> = polys.iter().map(|p| p.area).collect();
+    let upper: Vec<Vec<(u32, f64, f32)>> = rows.into_iter().map(|(r, _)| r).collect();
+    Ok((from_upper(areas, &upper), stats))
+}
+
+/// The faces of `geometry` split into a grid of elements no longer than `max_size` (m)
+/// along an edge (as [`Mesh`](crate::geometry::Mesh) meshes for radiosity: shared edges
+/// split alike), as a geometry of their own, with the face each element came from.
+pub fn subdivide(
+    geometry: &Geometry,
+    max_size: f64,
+) -> Result<(Geometry, Vec<crate::geometry::FaceId>)> {
+    use crate::geometry::{ElementId, Face, Mesh, MeshSettings, Surface, SurfaceId};
+    if !(max_size > 0.0 && max_size.is_finite()) {
+        return Err(Error::new(
+            ErrorKind::InvalidConfig,
+            format!("the largest face size {max_size} m must be positive"),
+        ));
+    }
+    let mesh = Mesh::build(geometry, MeshSettings::MaxElementSize(max_size))?;
+    let mut faces = Vec::with_capacity(mesh.len());
+    let mut surfaces: Vec<Surface> = geometry
+        .surfaces
+        .iter()
+        .map(|_| Surface { faces: Vec::new() })
+        .collect();
+    for e in 0..mesh.len() {
+        let parent = mesh.element_face[e];
+        let surface: SurfaceId = geometry.faces[parent.index()].surface;
+        let (_, k) = mesh.element_points(ElementId(e as u32));
+        surfaces[surface.index()]
+            .faces
+            .push(crate::geometry::FaceId(e as u32));
+        faces.push(Face {
+            vertices: mesh.element_vertices[e],
+            len: k as u8,
+            surface,
+            normal: mesh.element_normal[e],
+            area: mesh.element_area[e],
+        });
+    }
+    Ok((
+        Geometry {
+            positions: mesh.vertices.clone(),
+            faces,
+            surfaces,
+        },
+        mesh.element_face.clone(),
+    ))
+}
+
+/// Fan triangles of every face, and the face of each.
+fn triangles(g: &Geometry) -> (Vec<[crate::math::Vec3; 3]>, Vec<u32>) {
+    let mut tris = Vec::new();
+    let mut face = Vec::new();
+    for (fi, f) in g.faces.iter().enumerate() {
+        let idx = f.indices();
+        for k in 1..idx.len() - 1 {
+            tris.push([
+                g.positions[idx[0] as usize],
+                g.positions[idx[k] as usize],
+                g.positions[idx[k + 1] as usize],
+            ]);
+            face.push(fi as u32);
+        }
+    }
+    (tris, face)
+}
+
+/// The full matrix from the upper triangle of `A_i F_ij` (m²) and errors (m²).
+fn from_upper(areas: Vec<f64>, upper: &[Vec<(u32, f64, f32)>]) -> ViewFactors {
+    let n = areas.len();
+    let mut count = vec![0usize; n];
+    for (i, r) in upper.iter().enumerate() {
+        count[i] += r.len();
+        for &(j, _, _) in r {
+            count[j as usize] += 1;
+        }
+    }
+    let mut indptr = vec![0usize; n + 1];
+    for i in 0..n {
+        indptr[i + 1] = indptr[i] + count[i];
+    }
+    let nnz = indptr[n];
+    let mut indices = vec![0u32; nnz];
+    let mut values = vec![0.0f64; nnz];
+    let mut errors = vec![0.0f32; nnz];
+    // Lower parts (columns < row) arrive in increasing column order as rows are visited
+    // in order; each row's own upper part goes after its lower part.
+    let mut cursor: Vec<usize> = indptr[..n].to_vec();
+    for (i, r) in upper.iter().enumerate() {
+        for &(j, s, e) in r {
+            let j = j as usize;
+            let k = cursor[j];
+            cursor[j] += 1;
+            indices[k] = i as u32;
+            values[k] = (s / areas[j]).min(1.0);
+            errors[k] = (e as f64 / areas[j]) as f32;
+        }
+    }
+    for (i, r) in upper.iter().enumerate() {
+        let start = indptr[i + 1] - r.len();
+        debug_assert_eq!(cursor[i], start);
+        for (k, &(j, s, e)) in r.iter().enumerate() {
+            indices[start + k] = j;
+            values[start + k] = (s / areas[i]).min(1.0);
+            errors[start + k] = (e as f64 / areas[i]) as f32;
+        }
+    }
+    ViewFactors {
+        areas,
+        indptr,
+        indices,
+        values,
+        errors,
+    }
+}
+
+/// Reciprocity and closure of a matrix.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Report {
+    /// Number of faces (or groups).
+    pub faces: usize,
+    /// Stored entries.
+    pub nnz: usize,
+    /// Smallest row sum `Σ_j F_ij`.
+    pub row_sum_min: f64,
+    /// Largest row sum.
+    pub row_sum_max: f64,
+    /// Area-weighted mean row sum (the fraction of all emitted energy that lands on a face).
+    pub row_sum_area_mean: f64,
+    /// Largest `|1 − Σ_j F_ij|` (the closure error, meaningful for a closed enclosure).
+    pub closure_error_max: f64,
+    /// Largest `|A_i F_ij − A_j F_ji|` relative to the largest `A_i F_ij`.
+    pub reciprocity_error: f64,
+    /// Largest estimated error of an entry.
+    pub entry_error_max: f64,
+    /// Largest estimated error of a row sum (the sum of the row's entry errors).
+    pub row_sum_error_max: f64,
+}
+
+impl ViewFactors {
+    /// Row sums, reciprocity and error estimates.
+    pub fn report(&self) -> Report {
+        let n = self.len();
+        let mut r = Report {
+            faces: n,
+            nnz: self.nnz(),
+            row_sum_min: f64::INFINITY,
+            row_sum_max: f64::NEG_INFINITY,
+            ..Report::default()
+        };
+        let total_area: f64 = self.areas.iter().sum();
+        let mut max_af: f64 = 0.0;
+        let mut max_diff: f64 = 0.0;
+        for i in 0..n {
+            let s = self.row_sum(i);
+            r.row_sum_min = r.row_sum_min.min(s);
+            r.row_sum_max = r.row_sum_max.max(s);
+            r.row_sum_area_mean += s * self.areas[i] / total_area;
+            r.closure_error_max = r.closure_error_max.max((1.0 - s).abs());
+            let errs = self.row_errors(i);
+            r.entry_error_max = errs.iter().fold(r.entry_error_max, |m, &e| m.max(e as f64));
+            r.row_sum_error_max = r
+                .row_sum_error_max
+                .max(errs.iter().map(|&e| e as f64).sum::<f64>());
+            let (cols, vals) = self.row(i);
+            for (&j, &f) in cols.iter().zip(vals) {
+                let j = j as usize;
+                let a = self.areas[i] * f;
+                max_af = max_af.max(a);
+                if j > i {
+                    max_diff = max_diff.max((a - self.areas[j] * self.get(j, i)).abs());
+                } else if self.get(j, i) == 0.0 {
+                    max_diff = max_diff.max(a);
+                }
+            }
+        }
+        if n == 0 {
+            r.row_sum_min = 0.0;
+            r.row_sum_max = 0.0;
+        }
+        r.reciprocity_error = if max_af > 0.0 { max_diff / max_af } else { 0.0 };
+        r
+    }
+
+    /// The matrix between groups of faces: `group[i]` is face i's group (< `groups`).
+    /// `F_GH = Σ_{i∈G} A_i Σ_{j∈H} F_ij / A_G`; errors add the same way. Every group must
+    /// have at least one face.
+    pub fn grouped(&self, group: &[u32], groups: usize) -> Result<ViewFactors> {
+        let n = self.len();
+        if group.len() != n || group.iter().any(|&g| g as usize >= groups) {
+            return Err(Error::new(
+                ErrorKind::InvalidConfig,
+                format!("a group index is needed for each of the {n} faces, below {groups}"),
+            ));
+        }
+        let mut area = vec![0.0; groups];
+        for (i, &g) in group.iter().enumerate() {
+            area[g as usize] += self.areas[i];
+        }
+        if let Some(g) = area.iter().position(|a| !(*a > 0.0)) {
+            return Err(Error::new(
+                ErrorKind::InvalidConfig,
+                format!("group {g} has no faces"),
+            ));
+        }
+        let mut dense = vec![(0.0f64, 0.0f64); groups * groups];
+        for i in 0..n {
+            let g = group[i] as usize;
+            let (cols, vals) = self.row(i);
+            for ((&j, &f), &e) in cols.iter().zip(vals).zip(self.row_errors(i)) {
+                let h = group[j as usize] as usize;
+                let c = &mut dense[g * groups + h];
+                c.0 += self.areas[i] * f;
+                c.1 += self.areas[i] * e as f64;
+            }
+        }
+        let mut indptr = vec![0];
+        let (mut indices, mut values, mut errors) = (Vec::new(), Vec::new(), Vec::new());
+        for g in 0..groups {
+            for h in 0..groups {
+                let (s, e) = dense[g * groups + h];
+                if s > 0.0 {
+                    indices.push(h as u32);
+                    values.push((s / area[g]).min(1.0));
+                    errors.push((e / area[g]) as f32);
+                }
+            }
+            indptr.push(indices.len());
+        }
+        ViewFactors::from_csr(area, indptr, indices, values, errors)
+    }
+}
+
+#[cfg(test)]
+mod tests;
