@@ -26,6 +26,114 @@ pub enum Command {
     /// Print what a scene file loads as: objects, polygon and triangle counts, materials,
     /// emitters with power in W and lm, bounding box (m), cameras, and every warning.
     Inspect(InspectArgs),
+    /// View factors between the faces (or named groups) of a mesh, with an error estimate
+    /// per entry and a report of reciprocity and closure: F_ij is the fraction of the
+    /// diffuse energy leaving face i that reaches face j directly (dimensionless).
+    Viewfactors(ViewFactorArgs),
+    /// Radiative heat transfer in a gray diffuse enclosure: net flux (W/m²), power (W)
+    /// and temperature (K) per face from emissivities and per-face conditions.
+    Heat(HeatArgs),
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct ViewFactorOptions {
+    /// Split faces into a grid of elements no longer than this along an edge (in the
+    /// scene file's unit, see --units); rows are then elements. Default: the input faces.
+    #[arg(long, value_name = "LENGTH")]
+    pub max_face_size: Option<f64>,
+    /// Relative accuracy of each unoccluded entry: quadrature orders rise until two agree
+    /// within it; close pairs get the exact contour integral.
+    #[arg(long, value_name = "REL", default_value_t = 1e-9)]
+    pub tolerance: f64,
+    /// Occlusion: auto samples visibility unless no face can block another (a convex
+    /// enclosure); never gives unoccluded factors.
+    #[arg(long, value_enum, default_value_t = OcclusionArg::Auto)]
+    pub occlusion: OcclusionArg,
+    /// Sample visibility of a pair until the standard error of its visible fraction is
+    /// below this (dimensionless, 0..1).
+    #[arg(long, value_name = "E", default_value_t = 0.005)]
+    pub visibility_error: f64,
+    /// Most rays per pair for visibility (batches of 16).
+    #[arg(long, value_name = "N", default_value_t = 1024)]
+    pub max_rays: usize,
+    /// Seed of the visibility samples (results depend on it, never on --threads).
+    #[arg(long, value_name = "S", default_value_t = 1)]
+    pub seed: u64,
+    /// Corrections: reciprocity (A_i F_ij = A_j F_ji by averaging) and/or closure (every
+    /// row sums to 1, weighted least squares; for closed enclosures only). Comma-separated.
+    #[arg(long, value_enum, value_delimiter = ',', value_name = "LIST")]
+    pub enforce: Vec<EnforceArg>,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OcclusionArg {
+    Auto,
+    Always,
+    Never,
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EnforceArg {
+    Reciprocity,
+    Closure,
+}
+
+#[derive(Args, Debug)]
+pub struct ViewFactorArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    #[command(flatten)]
+    pub vf: ViewFactorOptions,
+    /// The matrix: .csv or .npy (dense), .mtx (Matrix Market) or .npz (SciPy CSR) sparse.
+    /// Row i, column j is F_ij, faces in input order (0-based).
+    #[arg(short, long, value_name = "FILE")]
+    pub output: PathBuf,
+    /// The estimated absolute error of every entry, in the same layout (any of the
+    /// formats).
+    #[arg(long, value_name = "FILE")]
+    pub errors: Option<PathBuf>,
+    /// Summary as JSON: the report (row sums, reciprocity, errors), timings, settings,
+    /// and per row its name and area (m²).
+    #[arg(long, value_name = "FILE")]
+    pub report: Option<PathBuf>,
+    /// Per row as CSV: index, group, input face (0-based), area (m²), row sum, its
+    /// estimated error.
+    #[arg(long, value_name = "FILE")]
+    pub rows: Option<PathBuf>,
+    /// Rows and columns are groups of faces: the objects (OBJ o/g names) listed here,
+    /// comma-separated, or `all` for every object. F_GH = Σ_{i∈G} A_i Σ_{j∈H} F_ij / A_G.
+    #[arg(long, value_delimiter = ',', value_name = "NAMES")]
+    pub groups: Vec<String>,
+}
+
+#[derive(Args, Debug)]
+pub struct HeatArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    #[command(flatten)]
+    pub vf: ViewFactorOptions,
+    /// Conditions per face or group: .toml or .csv (docs/heat.md): emissivity (0, 1] and
+    /// one of temperature (K), net flux (W/m², positive = net emitted) or adiabatic.
+    #[arg(long, value_name = "FILE")]
+    pub conditions: PathBuf,
+    /// Ambient (black surroundings) temperature in K, seen through openings; overrides the
+    /// conditions file's. Default: the file's, else 0 K.
+    #[arg(long, value_name = "K")]
+    pub ambient: Option<f64>,
+    /// Per face as CSV: index, group, area (m²), emissivity, condition, temperature (K),
+    /// net flux (W/m²), net power (W), radiosity (W/m²), irradiance (W/m²).
+    #[arg(short, long, value_name = "FILE")]
+    pub output: Option<PathBuf>,
+    /// Per group as CSV: group, area (m²), net power (W), area-weighted mean net flux
+    /// (W/m²) and temperature (K).
+    #[arg(long, value_name = "FILE")]
+    pub groups: Option<PathBuf>,
+    /// Relative residual of the enclosure solve.
+    #[arg(long, value_name = "REL", default_value_t = 1e-10)]
+    pub solve_tolerance: f64,
 }
 
 #[derive(Args, Debug)]

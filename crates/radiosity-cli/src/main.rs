@@ -19,6 +19,8 @@ fn main() {
         args::Command::Solve(a) => a.solve.threads,
         args::Command::Bench(a) => a.threads,
         args::Command::Inspect(_) => None,
+        args::Command::Viewfactors(a) => a.vf.threads,
+        args::Command::Heat(a) => a.vf.threads,
     };
     if let Some(n) = threads {
         if n == 0 {
@@ -38,6 +40,8 @@ fn main() {
         args::Command::Solve(a) => cmd::solve::run(a),
         args::Command::Bench(a) => cmd::bench::run(a),
         args::Command::Inspect(a) => cmd::inspect::run(a),
+        args::Command::Viewfactors(a) => cmd::viewfactors::run(a),
+        args::Command::Heat(a) => cmd::heat::run(a),
     };
     if let Err(e) = result {
         // Broken pipes (output piped into `head`) are not failures.

@@ -69,12 +69,17 @@ impl Observer for Reporter {
         alloc::reset_peak();
         if self.tty && !self.quiet {
             let bar = match (phase, total) {
-                (Phase::FormFactors | Phase::RowSums, Some(t)) => {
+                (Phase::FormFactors | Phase::RowSums | Phase::ViewFactors, Some(t)) => {
                     let b = ProgressBar::new(t);
+                    let unit = if phase == Phase::ViewFactors {
+                        "pairs"
+                    } else {
+                        "rows"
+                    };
                     b.set_style(
-                        ProgressStyle::with_template(
-                            "{prefix:>13} [{bar:40}] {pos}/{len} rows, {elapsed} (eta {eta})",
-                        )
+                        ProgressStyle::with_template(&format!(
+                            "{{prefix:>13}} [{{bar:40}}] {{pos}}/{{len}} {unit}, {{elapsed}} (eta {{eta}})"
+                        ))
                         .unwrap()
                         .progress_chars("=> "),
                     );

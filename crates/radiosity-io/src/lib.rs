@@ -5,7 +5,9 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod gltf;
+pub mod heat;
 pub mod image;
+pub mod matrix;
 pub mod mitsuba;
 pub mod obj;
 pub mod report;

@@ -43,6 +43,7 @@ pub mod pipeline;
 pub mod render;
 pub mod scene;
 pub mod solve;
+pub mod thermal;
 pub mod viewfactor;
 
 pub use error::{Error, ErrorKind, Result, SourceLoc};

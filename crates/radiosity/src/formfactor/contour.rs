@@ -237,7 +237,7 @@ fn edge_pair(a: &Edge, b: &Edge, rc: f64, tolerance: f64) -> (f64, f64) {
     for &hi in cuts.iter().chain(std::iter::once(&1.0)) {
         if hi > lo {
             let whole = gl(&f, lo, hi);
-            let (v, e) = adaptive(&f, lo, hi, whole, tol, 0);
+            let (v, e) = adaptive(&f, lo, hi, whole, tol * (hi - lo));
             total += v;
             err += e;
         }
@@ -251,24 +251,33 @@ fn gl(f: &impl Fn(f64) -> f64, lo: f64, hi: f64) -> f64 {
     GL8.iter().map(|&(x, w)| w * f(lo + h * x)).sum::<f64>() * h
 }
 
-fn adaptive(
-    f: &impl Fn(f64) -> f64,
-    lo: f64,
-    hi: f64,
-    whole: f64,
-    tol: f64,
-    depth: u32,
-) -> (f64, f64) {
-    let mid = 0.5 * (lo + hi);
-    let left = gl(f, lo, mid);
-    let right = gl(f, mid, hi);
-    let diff = (left + right - whole).abs();
-    if diff <= tol || depth >= 48 {
-        return (left + right, diff);
+/// Adaptive bisection with 8-point Gauss–Legendre: an interval is accepted when its two
+/// halves agree with it within its share of `tol` (or within rounding); at most
+/// `MAX_SPLITS` intervals are split per call, so an unreachable tolerance costs bounded
+/// time (and shows in the error estimate).
+fn adaptive(f: &impl Fn(f64) -> f64, lo: f64, hi: f64, whole: f64, tol: f64) -> (f64, f64) {
+    const MAX_SPLITS: usize = 2000;
+    let width = hi - lo;
+    let mut stack = vec![(lo, hi, whole)];
+    let (mut total, mut err) = (0.0, 0.0);
+    let mut splits = 0;
+    while let Some((a, b, w)) = stack.pop() {
+        let mid = 0.5 * (a + b);
+        let left = gl(f, a, mid);
+        let right = gl(f, mid, b);
+        let diff = (left + right - w).abs();
+        // Rounding sets a floor below which halving cannot help.
+        let floor = 64.0 * f64::EPSILON * (left.abs() + right.abs());
+        if diff <= (tol * (b - a) / width).max(floor) || splits >= MAX_SPLITS {
+            total += left + right;
+            err += diff;
+        } else {
+            splits += 1;
+            stack.push((a, mid, left));
+            stack.push((mid, b, right));
+        }
     }
-    let (l, el) = adaptive(f, lo, mid, left, 0.5 * tol, depth + 1);
-    let (r, er) = adaptive(f, mid, hi, right, 0.5 * tol, depth + 1);
-    (l + r, el + er)
+    (total, err)
 }
 
 /// `∫_b ln(r / rc) dt + L_b` for the point x: with u measured along b from the foot of

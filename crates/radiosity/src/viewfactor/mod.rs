@@ -29,7 +29,7 @@
 //!   Results depend on the seed, never on the number of threads.
 
 mod enforce;
-mod pair;
+pub(crate) mod pair;
 
 pub use enforce::Change;
 
@@ -440,6 +440,40 @@ pub fn subdivide(
     ))
 }
 
+/// Pairs of faces with inconsistent normals: two faces that share an edge (and no other
+/// face does) but run along it in the same direction, so that one of them is wound the
+/// other way round (its normal flipped). Empty for a consistently oriented mesh.
+pub fn orientation_conflicts(
+    geometry: &Geometry,
+) -> Vec<(crate::geometry::FaceId, crate::geometry::FaceId)> {
+    use crate::geometry::FaceId;
+    use std::collections::HashMap;
+    // Undirected edge → (faces using it forwards, faces using it backwards).
+    let mut edges: HashMap<(u32, u32), (Vec<u32>, Vec<u32>)> = HashMap::new();
+    for (fi, f) in geometry.faces.iter().enumerate() {
+        let idx = f.indices();
+        for k in 0..idx.len() {
+            let (a, b) = (idx[k], idx[(k + 1) % idx.len()]);
+            let e = edges.entry((a.min(b), a.max(b))).or_default();
+            if a < b {
+                e.0.push(fi as u32);
+            } else {
+                e.1.push(fi as u32);
+            }
+        }
+    }
+    let mut out: Vec<(FaceId, FaceId)> = edges
+        .values()
+        .filter_map(|(fw, bw)| match (fw.as_slice(), bw.as_slice()) {
+            ([a, b], []) | ([], [a, b]) => Some((FaceId(*a.min(b)), FaceId(*a.max(b)))),
+            _ => None,
+        })
+        .collect();
+    out.sort();
+    out.dedup();
+    out
+}
+
 /// Fan triangles of every face, and the face of each.
 fn triangles(g: &Geometry) -> (Vec<[crate::math::Vec3; 3]>, Vec<u32>) {
     let mut tris = Vec::new();
@@ -544,6 +578,10 @@ impl ViewFactors {
         let total_area: f64 = self.areas.iter().sum();
         let mut max_af: f64 = 0.0;
         let mut max_diff: f64 = 0.0;
+        // Each row's columns increase, so the entries (j, i) with i < j are met in row j
+        // in increasing i while rows i are visited in order: one cursor per row finds
+        // every mirror entry in linear time.
+        let mut cursor: Vec<usize> = self.indptr[..n].to_vec();
         for i in 0..n {
             let s = self.row_sum(i);
             r.row_sum_min = r.row_sum_min.min(s);
@@ -555,15 +593,37 @@ impl ViewFactors {
             r.row_sum_error_max = r
                 .row_sum_error_max
                 .max(errs.iter().map(|&e| e as f64).sum::<f64>());
-            let (cols, vals) = self.row(i);
-            for (&j, &f) in cols.iter().zip(vals) {
-                let j = j as usize;
-                let a = self.areas[i] * f;
+            for k in self.indptr[i]..self.indptr[i + 1] {
+                let j = self.indices[k] as usize;
+                let a = self.areas[i] * self.values[k];
                 max_af = max_af.max(a);
-                if j > i {
-                    max_diff = max_diff.max((a - self.areas[j] * self.get(j, i)).abs());
-                } else if self.get(j, i) == 0.0 {
-                    max_diff = max_diff.max(a);
+                if j < i {
+                    continue; // met from row j already
+                }
+                // Skip entries of row j that have no mirror in an earlier row.
+                let end = self.indptr[j + 1];
+                while cursor[j] < end && (self.indices[cursor[j]] as usize) < i {
+                    let c = cursor[j];
+                    max_diff = max_diff.max(self.areas[j] * self.values[c]);
+                    cursor[j] += 1;
+                }
+                let mirror = if cursor[j] < end && self.indices[cursor[j]] as usize == i {
+                    let c = cursor[j];
+                    cursor[j] += 1;
+                    self.areas[j] * self.values[c]
+                } else {
+                    0.0
+                };
+                max_diff = max_diff.max((a - mirror).abs());
+            }
+        }
+        // Lower entries of rows whose mirrors were never met.
+        for j in 0..n {
+            let end = self.indptr[j + 1];
+            for c in cursor[j]..end {
+                let i = self.indices[c] as usize;
+                if i < j {
+                    max_diff = max_diff.max(self.areas[j] * self.values[c]);
                 }
             }
         }

@@ -64,49 +64,129 @@ impl Poly {
     }
 }
 
-/// Gauss rules of orders 1..=MAX_ORDER for every face, stored flat: order n of face f
-/// starts at `offsets[n] + f * n²`.
+/// Gauss rules of orders 1..=MAX_ORDER for every face, stored flat and by coordinate
+/// (so that the kernel loops vectorise): order n of face f is entries `f n² .. (f+1) n²`
+/// of `rules[n]`.
 pub(crate) struct Rules {
-    points: Vec<Vec<(Vec3, f64)>>,
+    rules: Vec<Soa>,
+}
+
+#[derive(Default)]
+struct Soa {
+    x: Vec<f64>,
+    y: Vec<f64>,
+    z: Vec<f64>,
+    w: Vec<f64>,
+}
+
+/// One face's rule of one order.
+pub(crate) struct Rule<'a> {
+    x: &'a [f64],
+    y: &'a [f64],
+    z: &'a [f64],
+    w: &'a [f64],
 }
 
 impl Rules {
     pub fn new(polys: &[Poly]) -> Rules {
-        let mut points = vec![Vec::new()];
+        let mut rules = vec![Soa::default()];
         for n in 1..=MAX_ORDER {
             let g = gauss_legendre(n);
-            let mut all = Vec::with_capacity(polys.len() * n * n);
+            let mut r = Soa::default();
             for p in polys {
                 for &(u, wu) in &g {
                     for &(v, wv) in &g {
                         let (x, j) = p.map(u, v);
-                        all.push((x, wu * wv * j));
+                        r.x.push(x.x);
+                        r.y.push(x.y);
+                        r.z.push(x.z);
+                        r.w.push(wu * wv * j);
                     }
                 }
             }
-            points.push(all);
+            rules.push(r);
         }
-        Rules { points }
+        Rules { rules }
     }
     #[inline]
-    pub fn rule(&self, face: usize, n: usize) -> &[(Vec3, f64)] {
+    pub fn rule(&self, face: usize, n: usize) -> Rule<'_> {
         let k = n * n;
-        &self.points[n][face * k..(face + 1) * k]
+        let r = &self.rules[n];
+        let s = face * k..(face + 1) * k;
+        Rule {
+            x: &r.x[s.clone()],
+            y: &r.y[s.clone()],
+            z: &r.z[s.clone()],
+            w: &r.w[s],
+        }
     }
 }
 
-/// `∫∫ cos θ_p cos θ_q / (π r²)` by the product of two area rules, m².
+/// The most points a rule has.
+const MAX_POINTS: usize = MAX_ORDER * MAX_ORDER;
+
+/// `∫∫ cos θ_p cos θ_q / (π r²)` by the product of two area rules, m². Uses AVX2 and FMA
+/// where the processor has them (the same sums in the same order, so the same result up
+/// to the fused roundings).
 #[inline]
-fn product_rule(rp: &[(Vec3, f64)], np: Vec3, rq: &[(Vec3, f64)], nq: Vec3) -> f64 {
-    let mut s = 0.0;
-    for &(x, wx) in rp {
-        let mut t = 0.0;
-        for &(y, wy) in rq {
-            let r = y - x;
-            let r2 = r.length_squared();
-            t += wy * (np.dot(r) * nq.dot(r)) / (r2 * r2);
+pub(crate) fn product_rule(rp: Rule, np: Vec3, rq: Rule, nq: Vec3) -> f64 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            // SAFETY: the features were detected at run time.
+            return unsafe { product_rule_avx2(rp, np, rq, nq) };
         }
-        s += wx * t;
+    }
+    product_rule_generic(rp, np, rq, nq)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn product_rule_avx2(rp: Rule, np: Vec3, rq: Rule, nq: Vec3) -> f64 {
+    product_rule_generic(rp, np, rq, nq)
+}
+
+#[inline(always)]
+fn product_rule_generic(rp: Rule, np: Vec3, rq: Rule, nq: Vec3) -> f64 {
+    // q's points in lanes of 4 (padded with zero weights far away), with n_p · y and
+    // n_q · y once per pair; four partial sums in a fixed order, so the loop vectorises
+    // and the result does not depend on anything but the inputs.
+    const L: usize = 4;
+    const PADDED: usize = MAX_POINTS.div_ceil(L) * L;
+    let m = rq.w.len();
+    let chunks = m.div_ceil(L);
+    let mut qx = [1e30; PADDED];
+    let mut qy = [1e30; PADDED];
+    let mut qz = [1e30; PADDED];
+    let mut qw = [0.0; PADDED];
+    qx[..m].copy_from_slice(rq.x);
+    qy[..m].copy_from_slice(rq.y);
+    qz[..m].copy_from_slice(rq.z);
+    qw[..m].copy_from_slice(rq.w);
+    let mut ay = [0.0; PADDED];
+    let mut by = [0.0; PADDED];
+    for j in 0..chunks * L {
+        ay[j] = np.x * qx[j] + np.y * qy[j] + np.z * qz[j];
+        by[j] = nq.x * qx[j] + nq.y * qy[j] + nq.z * qz[j];
+    }
+    let mut s = 0.0;
+    for i in 0..rp.w.len() {
+        let (x, y, z) = (rp.x[i], rp.y[i], rp.z[i]);
+        let ax = np.x * x + np.y * y + np.z * z;
+        let bx = nq.x * x + nq.y * y + nq.z * z;
+        let mut acc = [0.0; L];
+        for c in 0..chunks {
+            for l in 0..L {
+                let j = c * L + l;
+                let dx = qx[j] - x;
+                let dy = qy[j] - y;
+                let dz = qz[j] - z;
+                let r2 = dx * dx + dy * dy + dz * dz;
+                acc[l] += qw[j] * ((ay[j] - ax) * (by[j] - bx)) / (r2 * r2);
+            }
+        }
+        s += rp.w[i] * ((acc[0] + acc[1]) + (acc[2] + acc[3]));
     }
     -s / PI
 }

@@ -268,3 +268,77 @@ fn bad_options_are_refused() {
         assert!(compute(s.geometry(), &o, &|_, _| {}).is_err());
     }
 }
+
+#[test]
+fn a_flipped_face_is_found() {
+    let mut d = subdivided_box_desc(2);
+    assert!(orientation_conflicts(Scene::build_geometry(&d).unwrap().geometry()).is_empty());
+    d.objects[0].faces[1].vertices.reverse();
+    let s = Scene::build_geometry(&d).unwrap();
+    let c = orientation_conflicts(s.geometry());
+    assert!(
+        !c.is_empty() && c.iter().all(|&(a, b)| a.0 == 1 || b.0 == 1),
+        "{c:?}"
+    );
+}
+
+#[test]
+#[ignore = "calibration study, prints a table"]
+fn calibrate_area_rule_error_estimates() {
+    let s = boxed(10);
+    let g = s.geometry();
+    let polys: Vec<Poly> = (0..g.faces.len())
+        .map(|f| Poly::new(&points(g, f)))
+        .collect();
+    let rules = Rules::new(&polys);
+    // bins of ratio × order: max of e_n / d_n, and max e_n / Q
+    let edges = [0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.6];
+    let mut worst = vec![[0.0f64; 7]; edges.len()];
+    let mut rel = vec![[0.0f64; 7]; edges.len()];
+    let n = polys.len();
+    for i in (0..n).step_by(5) {
+        for j in i + 1..n {
+            let (p, q) = (&polys[i], &polys[j]);
+            if p.normal.dot(q.normal) > 0.5 {
+                continue;
+            }
+            let ratio = (p.radius + q.radius) / (q.centroid - p.centroid).length();
+            let Some(b) = edges.iter().position(|&e| ratio < e) else {
+                continue;
+            };
+            let exact = contour::polygon_to_polygon(p.points(), q.points(), 1e-14).value;
+            let qn: Vec<f64> = (1..=6)
+                .map(|k| {
+                    super::pair::product_rule(
+                        rules.rule(i, k),
+                        p.normal,
+                        rules.rule(j, k),
+                        q.normal,
+                    )
+                })
+                .collect();
+            for k in 2..=6 {
+                let e = (qn[k - 1] - exact).abs();
+                let d = (qn[k - 1] - qn[k - 2]).abs().max(1e-300);
+                worst[b][k] = worst[b][k].max(e / d);
+                rel[b][k] = rel[b][k].max(e / exact);
+            }
+        }
+    }
+    for (b, e) in edges.iter().enumerate() {
+        eprintln!(
+            "ratio < {e}: e/d {:?}",
+            &worst[b][2..]
+                .iter()
+                .map(|x| format!("{x:.1e}"))
+                .collect::<Vec<_>>()
+        );
+        eprintln!(
+            "           e/Q {:?}",
+            &rel[b][2..]
+                .iter()
+                .map(|x| format!("{x:.1e}"))
+                .collect::<Vec<_>>()
+        );
+    }
+}

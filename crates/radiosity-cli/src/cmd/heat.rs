@@ -1,0 +1,119 @@
+//! `radiosity heat`: radiative exchange in a gray diffuse enclosure over the view factors
+//! of a mesh — net flux (W/m²), power (W) and temperature (K) per face and per group.
+
+use super::viewfactors::{compute, csv_field, prepare};
+use super::{check_output_path, write_atomic};
+use crate::args::HeatArgs;
+use crate::progress::Reporter;
+use anyhow::{bail, Context, Result};
+use radiosity::thermal::{self, Condition};
+use radiosity_io::heat;
+use std::time::Instant;
+
+pub fn run(args: &HeatArgs) -> Result<()> {
+    for p in [args.output.as_ref(), args.groups.as_ref()]
+        .into_iter()
+        .flatten()
+    {
+        check_output_path(p)?;
+    }
+    if let Some(t) = args.ambient {
+        if !(t >= 0.0 && t.is_finite()) {
+            bail!("--ambient {t} K must be a finite temperature ≥ 0 K");
+        }
+    }
+    let name = args.conditions.display().to_string();
+    let text = std::fs::read_to_string(&args.conditions)
+        .with_context(|| format!("cannot read conditions file {name}"))?;
+    let ext = args
+        .conditions
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
+    let spec = match ext.as_str() {
+        "toml" => heat::parse_heat_toml(&text, &name)?,
+        "csv" => heat::parse_heat_csv(&text, &name)?,
+        _ => bail!("{name}: conditions must be a .toml or .csv file (docs/heat.md)"),
+    };
+    let rep = Reporter::new(false);
+    let prepared = prepare(&args.scene, &args.vf, &rep)?;
+    // Resolve before the long computation, so that a bad name fails at once.
+    let groups: Vec<&str> = prepared.group.iter().map(String::as_str).collect();
+    let conditions = heat::resolve(&spec, &groups)?;
+    let (vf, _) = compute(&prepared, &args.vf, &rep)?;
+    let ambient = args.ambient.or(spec.ambient_temperature);
+    let t = Instant::now();
+    let sol = thermal::solve(&vf, &conditions, ambient, args.solve_tolerance)?;
+    rep.record("heat", t.elapsed());
+    let total: f64 = sol.net_power.iter().sum();
+    let largest = sol.net_power.iter().fold(0.0f64, |m, q| m.max(q.abs()));
+    eprintln!(
+        "heat: {} GMRES iterations, residual {:.2e}; Σ net power {:.6e} W, to the ambient at {} K {:.6e} W (balance {:.2e} of the largest |Q| {:.6e} W)",
+        sol.iterations,
+        sol.residual,
+        total,
+        ambient.unwrap_or(0.0),
+        sol.power_to_ambient,
+        if largest > 0.0 { (total - sol.power_to_ambient).abs() / largest } else { 0.0 },
+        largest
+    );
+    // Per group.
+    let mut names: Vec<&str> = Vec::new();
+    for g in &groups {
+        if !names.contains(g) {
+            names.push(g);
+        }
+    }
+    let mut group_csv =
+        String::from("group,area_m2,net_power_W,mean_net_flux_W_per_m2,mean_temperature_K\n");
+    for g in &names {
+        let rows: Vec<usize> = (0..groups.len()).filter(|&i| groups[i] == *g).collect();
+        let area: f64 = rows.iter().map(|&i| vf.areas()[i]).sum();
+        let power: f64 = rows.iter().map(|&i| sol.net_power[i]).sum();
+        let temp: f64 = rows
+            .iter()
+            .map(|&i| sol.temperature[i] * vf.areas()[i])
+            .sum::<f64>()
+            / area;
+        eprintln!(
+            "  {g:>16}: {area:.6} m², net power {power:+.6e} W, mean flux {:+.6e} W/m², mean temperature {temp:.3} K",
+            power / area
+        );
+        group_csv.push_str(&format!(
+            "{},{area},{power},{},{temp}\n",
+            csv_field(g),
+            power / area
+        ));
+    }
+    if let Some(p) = &args.output {
+        let mut s = String::from(
+            "index,group,area_m2,emissivity,condition,temperature_K,net_flux_W_per_m2,net_power_W,radiosity_W_per_m2,irradiance_W_per_m2\n",
+        );
+        for i in 0..vf.len() {
+            let c = &conditions[i];
+            let kind = match c.condition {
+                Condition::Temperature(_) => "temperature",
+                Condition::NetFlux(_) => "flux",
+                Condition::Adiabatic => "adiabatic",
+            };
+            s.push_str(&format!(
+                "{i},{},{},{},{kind},{},{},{},{},{}\n",
+                csv_field(groups[i]),
+                vf.areas()[i],
+                c.emissivity,
+                sol.temperature[i],
+                sol.net_flux[i],
+                sol.net_power[i],
+                sol.radiosity[i],
+                sol.irradiance[i]
+            ));
+        }
+        write_atomic(p, s.as_bytes())?;
+        eprintln!("wrote {}", p.display());
+    }
+    if let Some(p) = &args.groups {
+        write_atomic(p, group_csv.as_bytes())?;
+        eprintln!("wrote {}", p.display());
+    }
+    Ok(())
+}
