@@ -465,4 +465,46 @@ mod tests {
             "{exact} vs {sum}"
         );
     }
+
+    /// A regular m-gon of the disk's area (radius r) in the plane z = h, wound about ±z.
+    fn disk(m: usize, r: f64, h: f64, up: bool) -> Vec<Vec3> {
+        let t = 2.0 * PI / m as f64;
+        let rho = r * (2.0 * PI / (m as f64 * t.sin())).sqrt();
+        let mut v: Vec<Vec3> = (0..m)
+            .map(|k| {
+                let a = k as f64 * t;
+                Vec3::new(rho * a.cos(), rho * a.sin(), h)
+            })
+            .collect();
+        if !up {
+            v.reverse();
+        }
+        v
+    }
+
+    #[test]
+    fn howell_c41_coaxial_disks_as_fine_polygons() {
+        // r1 = r2 = 1 at h = 3: F = (11 − √117) / 2. Equal-area regular m-gons converge to
+        // it as 1/m⁴ (measured errors −7.3e-9, −4.6e-10, −2.9e-11 at m = 64, 128, 256), so
+        // the tolerance is the polygons' own error at m = 128: 1e-9.
+        let want = (11.0 - 117f64.sqrt()) / 2.0;
+        let f = |m| ff(&disk(m, 1.0, 0.0, true), &disk(m, 1.0, 3.0, false));
+        let (f64_, f128) = (f(64), f(128));
+        assert!((f128 - want).abs() < 1e-9, "{f128} vs {want}");
+        // And the error falls as the polygons approach the disks (it is theirs, not ours).
+        assert!((f64_ - want).abs() > 8.0 * (f128 - want).abs());
+    }
+
+    #[test]
+    fn howell_b3_differential_element_to_a_rectangle_through_its_corner() {
+        // A tiny square centred on the corner point (so first-order variation cancels) below a
+        // 1 × 1 rectangle at height 1: F → 0.1385316060 as the square shrinks (measured
+        // −9.1e-9 at a side of 1e-3).
+        let e = 1e-3;
+        let tiny = rect(Vec3::new(-e / 2.0, -e / 2.0, 0.0), Vec3::new(e, 0.0, 0.0), Vec3::new(0.0, e, 0.0));
+        let top = rect(Vec3::Z, Vec3::Y, Vec3::X);
+        let f = ff(&tiny, &top);
+        assert!((f - 0.1385316060).abs() < 1e-6, "{f}");
+    }
 }
+
