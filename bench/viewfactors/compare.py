@@ -521,6 +521,8 @@ def main():
                     help="threads for both tools (NUMBA_NUM_THREADS, RAYON_NUM_THREADS); "
                          "default: their own default, all cores")
     ap.add_argument("--timeout", type=float, default=3600, help="seconds per run")
+    ap.add_argument("--our-tolerances", default="1e-9,1e-6",
+                    help="ours is run once per --tolerance value (relative accuracy per entry)")
     ap.add_argument("--skip-pvf", action="store_true")
     ap.add_argument("--skip-ours", action="store_true")
     a = ap.parse_args()
@@ -612,42 +614,46 @@ def main():
                     f"{u['F_adjacent']:.10f} (exact {ea:.10f}, error "
                     f"{u['F_adjacent'] - ea:+.1e})")
 
+        def our_run(tol):
+            r = run_ours(binary, [obj, "--tolerance", tol], d, a.timeout, env)
+            if r["rc"] != 0:
+                why = "timed out" if r["timed_out"] else (r["error"] or f"exit status {r['rc']}")
+                print(f"  OURS FAILED ({why}): {' '.join(r['cmd'])}\n{tail(r['stderr'])}")
+                details.append(f"- {scene} k={k}, ours: FAILED ({why})")
+                return
+            F, E, rep, note = load_ours(r, n)
+            if F is None:
+                print(f"  OURS: {note}")
+                details.append(f"- {scene} k={k}, ours: {note}")
+                return
+            st = stats(F, areas)
+            dv = diff(F, Fp, E) if Fp is not None else None
+            ratio = pv_info["matrix_s"] / r["wall_s"] if pv_info else None
+            print(f"  ours: {r['wall_s']:.3f} s ({n * (n - 1) / r['wall_s']:.4g} pairs/s), peak "
+                  f"{r['peak_mib']:.0f} MiB, max|1-rowsum| {st['row_err']:.3e}, reciprocity "
+                  f"{st['recip']:.1e}" + (f", max|F-Fpvf| {dv['abs']:.2e} (rel {dv['rel']:.2e}), "
+                                           f"pvf/ours time {ratio:.2f}" if dv else ""))
+            rows.append(row(scene, k, f"ours (tol {tol})", n, r["wall_s"], r["peak_mib"], st, dv, ratio))
+            det = f"- {scene} k={k}, ours (tol {tol}): {' '.join(str(c) for c in r['cmd'][1:])}"
+            if dv:
+                i, j = dv["argmax"]
+                det += f"; largest |ΔF| at ({i}, {j}): ours {F[i, j]:.10g}, pvf {Fp[i, j]:.10g}"
+                if "within_err" in dv:
+                    det += (f"; {100 * dv['within_err']:.2f} % of entries have |ΔF| ≤ our "
+                            f"stated error (max stated {dv['err_max']:.1e})")
+            if st["negatives"]:
+                det += f"; {st['negatives']} NEGATIVE entries"
+            if note:
+                det += f"; note: {note}"
+            sc = report_scalars(rep)
+            if sc:
+                det += "; report: " + ", ".join(f"{key}={v}" for key, v in list(sc.items())[:12])
+            details.append(det)
+
         if ours_missing:
             return
-        r = run_ours(binary, [obj], d, a.timeout, env)
-        if r["rc"] != 0:
-            why = "timed out" if r["timed_out"] else (r["error"] or f"exit status {r['rc']}")
-            print(f"  OURS FAILED ({why}): {' '.join(r['cmd'])}\n{tail(r['stderr'])}")
-            details.append(f"- {scene} k={k}, ours: FAILED ({why})")
-            return
-        F, E, rep, note = load_ours(r, n)
-        if F is None:
-            print(f"  OURS: {note}")
-            details.append(f"- {scene} k={k}, ours: {note}")
-            return
-        st = stats(F, areas)
-        dv = diff(F, Fp, E) if Fp is not None else None
-        ratio = pv_info["matrix_s"] / r["wall_s"] if pv_info else None
-        print(f"  ours: {r['wall_s']:.3f} s ({n * (n - 1) / r['wall_s']:.4g} pairs/s), peak "
-              f"{r['peak_mib']:.0f} MiB, max|1-rowsum| {st['row_err']:.3e}, reciprocity "
-              f"{st['recip']:.1e}" + (f", max|F-Fpvf| {dv['abs']:.2e} (rel {dv['rel']:.2e}), "
-                                       f"pvf/ours time {ratio:.2f}" if dv else ""))
-        rows.append(row(scene, k, "ours", n, r["wall_s"], r["peak_mib"], st, dv, ratio))
-        det = f"- {scene} k={k}, ours: {' '.join(str(c) for c in r['cmd'][1:])}"
-        if dv:
-            i, j = dv["argmax"]
-            det += f"; largest |ΔF| at ({i}, {j}): ours {F[i, j]:.10g}, pvf {Fp[i, j]:.10g}"
-            if "within_err" in dv:
-                det += (f"; {100 * dv['within_err']:.2f} % of entries have |ΔF| ≤ our "
-                        f"stated error (max stated {dv['err_max']:.1e})")
-        if st["negatives"]:
-            det += f"; {st['negatives']} NEGATIVE entries"
-        if note:
-            det += f"; note: {note}"
-        sc = report_scalars(rep)
-        if sc:
-            det += "; report: " + ", ".join(f"{key}={v}" for key, v in list(sc.items())[:12])
-        details.append(det)
+        for tol in parse_list(a.our_tolerances, str):
+            our_run(tol)
 
     for scene, ks in (("cube", sizes), ("block", bsizes)):
         for k in ks:

@@ -560,6 +560,50 @@ impl Bvh {
         self.traverse::<false, _, _>(ray, t_min, t_max, &skip, &mut NoCount)
     }
 
+    /// True when some triangle not skipped (`skip(prim)`) has a bounding box that overlaps
+    /// the open box `b` (scene units): a conservative test for "something could be inside
+    /// this box". Triangles that only touch `b`'s boundary do not count. Used to find
+    /// pairs of faces that nothing can block (the segments between two convex faces lie in
+    /// the box around both).
+    pub fn any_overlapping(&self, b: Aabb, skip: impl Fn(u32) -> bool) -> bool {
+        if self.nodes.is_empty() || self.tris.is_empty() {
+            return false;
+        }
+        let open = |lo: Vec3, hi: Vec3| {
+            lo.x < b.max.x
+                && hi.x > b.min.x
+                && lo.y < b.max.y
+                && hi.y > b.min.y
+                && lo.z < b.max.z
+                && hi.z > b.min.z
+        };
+        let mut stack = [0u32; MAX_DEPTH + 1];
+        let mut sp = 1;
+        while sp > 0 {
+            sp -= 1;
+            let node = &self.nodes[stack[sp] as usize];
+            if !open(node.bounds.min, node.bounds.max) {
+                continue;
+            }
+            if node.count > 0 {
+                let first = node.offset as usize;
+                for tri in &self.tris[first..first + node.count as usize] {
+                    let (p1, p2) = (tri.a + tri.e1, tri.a + tri.e2);
+                    if open(tri.a.min(p1).min(p2), tri.a.max(p1).max(p2)) && !skip(tri.prim) {
+                        return true;
+                    }
+                }
+            } else if sp + 2 <= stack.len() {
+                stack[sp] = node.offset;
+                stack[sp + 1] = node.offset + 1;
+                sp += 2;
+            } else {
+                return true; // deeper than the builder makes: be conservative
+            }
+        }
+        false
+    }
+
     /// Whether anything is hit with `t` in the open interval `(t_min, t_max)`; stops at the
     /// first hit found. `skip` as for [`Bvh::closest_hit`].
     pub fn occluded(&self, ray: &Ray, t_min: f64, t_max: f64, skip: impl Fn(u32) -> bool) -> bool {
@@ -1495,5 +1539,23 @@ mod tests {
             let d = [Vec3::X, Vec3::Y, Vec3::Z, -Vec3::X, -Vec3::Y, -Vec3::Z][k % 6];
             check(Ray::new(origin, d), "axis");
         }
+    }
+
+    #[test]
+    fn box_overlap_ignores_touching_and_skipped_triangles() {
+        let tri = [Vec3::ZERO, Vec3::X, Vec3::Y]; // in the plane z = 0
+        let bvh = Bvh::build(&[tri]);
+        let b = |lo: [f64; 3], hi: [f64; 3]| Aabb {
+            min: Vec3::from_array(lo),
+            max: Vec3::from_array(hi),
+        };
+        // A box above the triangle that only touches its plane: nothing inside.
+        assert!(!bvh.any_overlapping(b([0.0, 0.0, 0.0], [1.0, 1.0, 1.0]), |_| false));
+        // A box through it: something inside, unless skipped.
+        assert!(bvh.any_overlapping(b([0.1, 0.1, -0.5], [0.2, 0.2, 0.5]), |_| false));
+        assert!(!bvh.any_overlapping(b([0.1, 0.1, -0.5], [0.2, 0.2, 0.5]), |_| true));
+        // Far away, and an empty BVH.
+        assert!(!bvh.any_overlapping(b([5.0, 5.0, -1.0], [6.0, 6.0, 1.0]), |_| false));
+        assert!(!Bvh::build(&[]).any_overlapping(b([0.0; 3], [1.0; 3]), |_| false));
     }
 }

@@ -501,10 +501,13 @@ mod tests {
         // 1 × 1 rectangle at height 1: F → 0.1385316060 as the square shrinks (measured
         // −9.1e-9 at a side of 1e-3).
         let e = 1e-3;
-        let tiny = rect(Vec3::new(-e / 2.0, -e / 2.0, 0.0), Vec3::new(e, 0.0, 0.0), Vec3::new(0.0, e, 0.0));
+        let tiny = rect(
+            Vec3::new(-e / 2.0, -e / 2.0, 0.0),
+            Vec3::new(e, 0.0, 0.0),
+            Vec3::new(0.0, e, 0.0),
+        );
         let top = rect(Vec3::Z, Vec3::Y, Vec3::X);
         let f = ff(&tiny, &top);
         assert!((f - 0.1385316060).abs() < 1e-6, "{f}");
     }
 }
-

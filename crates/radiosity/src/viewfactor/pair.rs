@@ -324,14 +324,26 @@ impl Visibility<'_> {
     /// and the number of rays cast.
     pub fn fraction(&self, i: usize, j: usize) -> (f64, f64, usize) {
         let (p, q) = (&self.polys[i], &self.polys[j]);
-        let o = &self.options;
-        let m = o.strata;
-        let per_batch = m * m;
-        let mut rng = SplitMix64(mix64(self.seed ^ mix64(((i as u64) << 32) | j as u64)));
         let skip = |t: u32| {
             let f = self.tri_face[t as usize] as usize;
             f == i || f == j
         };
+        // Nothing in the box around both faces: nothing can block (exactly visible). The
+        // box is shrunk by a hair so that neighbours in the faces' planes do not count.
+        let mut b = crate::math::Aabb::EMPTY;
+        for &v in p.points().iter().chain(q.points()) {
+            b.grow(v);
+        }
+        let hair = 1e-9 * b.diagonal();
+        b.min += Vec3::splat(hair);
+        b.max -= Vec3::splat(hair);
+        if !self.bvh.any_overlapping(b, skip) {
+            return (1.0, 0.0, 0);
+        }
+        let o = &self.options;
+        let m = o.strata;
+        let per_batch = m * m;
+        let mut rng = SplitMix64(mix64(self.seed ^ mix64(((i as u64) << 32) | j as u64)));
         let (mut sum_wv, mut sum_w) = (0.0, 0.0);
         let mut batches: Vec<(f64, f64)> = Vec::new();
         let mut perm: Vec<usize> = (0..per_batch).collect();
