@@ -39,7 +39,7 @@ pub enum Command {
 pub struct ViewFactorOptions {
     /// Split faces into a grid of elements no longer than this along an edge (in the
     /// scene file's unit, see --units); rows are then elements. Default: the input faces.
-    #[arg(long, value_name = "LENGTH")]
+    #[arg(long, value_name = "LENGTH", allow_hyphen_values = true)]
     pub max_face_size: Option<f64>,
     /// Relative accuracy of each unoccluded entry: quadrature orders rise until two agree
     /// within it; close pairs get the exact contour integral.
@@ -121,7 +121,7 @@ pub struct HeatArgs {
     pub conditions: PathBuf,
     /// Ambient (black surroundings) temperature in K, seen through openings; overrides the
     /// conditions file's. Default: the file's, else 0 K.
-    #[arg(long, value_name = "K")]
+    #[arg(long, value_name = "K", allow_hyphen_values = true)]
     pub ambient: Option<f64>,
     /// Per face as CSV: index, group, area (m²), emissivity, condition, temperature (K),
     /// net flux (W/m²), net power (W), radiosity (W/m²), irradiance (W/m²).

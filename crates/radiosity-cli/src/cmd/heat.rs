@@ -2,7 +2,7 @@
 //! of a mesh — net flux (W/m²), power (W) and temperature (K) per face and per group.
 
 use super::viewfactors::{compute, csv_field, prepare};
-use super::{check_output_path, write_atomic};
+use super::{check_output_paths, write_atomic};
 use crate::args::HeatArgs;
 use crate::progress::Reporter;
 use anyhow::{bail, Context, Result};
@@ -11,12 +11,12 @@ use radiosity_io::heat;
 use std::time::Instant;
 
 pub fn run(args: &HeatArgs) -> Result<()> {
-    for p in [args.output.as_ref(), args.groups.as_ref()]
+    let outputs: Vec<&std::path::Path> = [args.output.as_ref(), args.groups.as_ref()]
         .into_iter()
         .flatten()
-    {
-        check_output_path(p)?;
-    }
+        .map(|p| p.as_path())
+        .collect();
+    check_output_paths(&outputs)?;
     if let Some(t) = args.ambient {
         if !(t >= 0.0 && t.is_finite()) {
             bail!("--ambient {t} K must be a finite temperature ≥ 0 K");

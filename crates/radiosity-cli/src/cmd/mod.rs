@@ -139,6 +139,17 @@ pub fn print_summary(config: &Config, o: &Outcome) {
 }
 
 /// Fail early (before any long work) if an output file could not be written there.
+/// Check several output paths, and that no two of them are the same file.
+pub fn check_output_paths(paths: &[&Path]) -> Result<()> {
+    for (k, p) in paths.iter().enumerate() {
+        check_output_path(p)?;
+        if paths[..k].iter().any(|q| q == p) {
+            bail!("{} is given for two different outputs", p.display());
+        }
+    }
+    Ok(())
+}
+
 pub fn check_output_path(path: &Path) -> Result<()> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,

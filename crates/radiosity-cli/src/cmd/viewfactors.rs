@@ -2,7 +2,7 @@
 //! report. Also what `radiosity heat` shares: loading a mesh for view factors and
 //! computing them with a progress bar.
 
-use super::{check_output_path, write_atomic, write_atomic_with};
+use super::{check_output_paths, write_atomic, write_atomic_with};
 use crate::args::{EnforceArg, OcclusionArg, SceneArgs, ViewFactorArgs, ViewFactorOptions};
 use crate::progress::Reporter;
 use anyhow::{bail, Context, Result};
@@ -190,7 +190,10 @@ fn groups_of(p: &Prepared, names: &[String]) -> Result<Option<(Vec<u32>, Vec<Str
     let chosen: Vec<String> = if names.len() == 1 && names[0] == "all" {
         all.clone()
     } else {
-        for n in names {
+        for (k, n) in names.iter().enumerate() {
+            if names[..k].contains(n) {
+                bail!("--groups: '{n}' is listed twice");
+            }
             if !all.contains(n) {
                 bail!(
                     "--groups: no object is named '{n}'; the mesh has {}: {}",
@@ -240,7 +243,7 @@ pub fn run(args: &ViewFactorArgs) -> Result<()> {
         })?),
         None => None,
     };
-    for p in [
+    let outputs: Vec<&std::path::Path> = [
         Some(&args.output),
         args.errors.as_ref(),
         args.report.as_ref(),
@@ -248,9 +251,9 @@ pub fn run(args: &ViewFactorArgs) -> Result<()> {
     ]
     .into_iter()
     .flatten()
-    {
-        check_output_path(p)?;
-    }
+    .map(|p| p.as_path())
+    .collect();
+    check_output_paths(&outputs)?;
     let rep = Reporter::new(false);
     let start = Instant::now();
     let prepared = prepare(&args.scene, &args.vf, &rep)?;
