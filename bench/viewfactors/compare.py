@@ -192,6 +192,23 @@ def read_obj_faces(path):
 # ---------------------------------------------------------------------------------------
 # Subprocesses with their own peak memory.
 
+# A child's ru_maxrss starts from its parent's peak at fork (Linux keeps the high-water
+# mark across exec), and this script holds N×N matrices, so every command runs under a
+# small wrapper that forks it and reports its own child's peak on stderr.
+_PEAK_MARKER = "@@peak-rss-kib "
+_PEAK_WRAPPER = (
+    "import os, sys\n"
+    "pid = os.fork()\n"
+    "if pid == 0:\n"
+    "    try:\n"
+    "        os.execvp(sys.argv[1], sys.argv[1:])\n"
+    "    finally:\n"
+    "        os._exit(127)\n"
+    "_, st, ru = os.wait4(pid, 0)\n"
+    f"sys.stderr.write('\\n{_PEAK_MARKER}%d\\n' % ru.ru_maxrss)\n"
+    "sys.exit(os.waitstatus_to_exitcode(st))\n")
+
+
 def run_measured(cmd, timeout, env=None, cwd=None):
     """Run cmd; return rc, wall_s, peak_mib (the child's ru_maxrss via wait4), output."""
     res = {"cmd": [str(c) for c in cmd], "rc": None, "wall_s": None, "peak_mib": None,
@@ -199,7 +216,7 @@ def run_measured(cmd, timeout, env=None, cwd=None):
     with tempfile.TemporaryFile() as fo, tempfile.TemporaryFile() as fe:
         t0 = time.perf_counter()
         try:
-            p = subprocess.Popen([str(c) for c in cmd], stdout=fo, stderr=fe, env=env,
+            p = subprocess.Popen([sys.executable, "-S", "-c", _PEAK_WRAPPER] + [str(c) for c in cmd], stdout=fo, stderr=fe, env=env,
                                  cwd=cwd, start_new_session=True)
         except OSError as e:
             res["error"] = f"could not start: {e}"
@@ -226,11 +243,18 @@ def run_measured(cmd, timeout, env=None, cwd=None):
         res["wall_s"] = time.perf_counter() - t0
         p.returncode = os.waitstatus_to_exitcode(status)   # reaped: Popen must not wait
         res["rc"] = p.returncode
-        res["peak_mib"] = ru.ru_maxrss / 1024.0            # KiB on Linux
         fo.seek(0)
         fe.seek(0)
         res["stdout"] = fo.read().decode(errors="replace")
-        res["stderr"] = fe.read().decode(errors="replace")
+        err = fe.read().decode(errors="replace")
+        marker = err.rfind(_PEAK_MARKER)
+        if marker >= 0:
+            res["peak_mib"] = int(err[marker + len(_PEAK_MARKER):].split()[0]) / 1024.0
+            err = err[:marker].rstrip("\n")
+            err = err + "\n" if err else ""
+        else:
+            res["peak_mib"] = ru.ru_maxrss / 1024.0        # KiB on Linux
+        res["stderr"] = err
     return res
 
 
@@ -405,6 +429,14 @@ def run_ours(binary, args, work, timeout, env):
     return r
 
 
+def matrix_seconds(rep):
+    """Our `view_factors` phase (the matrix and its report, no file I/O) from the report."""
+    for ph in (rep or {}).get("phases", []):
+        if ph.get("name") == "view_factors":
+            return ph.get("seconds")
+    return None
+
+
 def load_ours(r, n_expected):
     """(F, E, report, note) from a finished run of ours; F None if unusable."""
     import numpy as np
@@ -472,20 +504,22 @@ def fmt(x, spec):
     return format(x, spec)
 
 
-COLS = ["scene", "k", "N", "tool", "pairs", "time s", "pairs/s", "peak MiB",
+COLS = ["scene", "k", "N", "tool", "pairs", "time s", "matrix s", "pairs/s", "peak MiB",
         "max \\|1 − Σ_j F_ij\\|", "row sum min / max", "reciprocity err",
-        "max \\|ΔF\\| vs pvf", "max rel ΔF vs pvf", "pvf time / ours"]
+        "max \\|ΔF\\| vs pvf", "max rel ΔF vs pvf", "pvf time / ours",
+        "pvf / ours, matrix only"]
 
 
-def row(scene, k, tool, n, t, peak, st, dv=None, ratio=None):
+def row(scene, k, tool, n, t, peak, st, dv=None, ratio=None, t_matrix=None,
+        ratio_matrix=None):
     pairs = n * (n - 1)
-    return [scene, str(k), str(n), tool, str(pairs), fmt(t, ".3f"),
+    return [scene, str(k), str(n), tool, str(pairs), fmt(t, ".3f"), fmt(t_matrix, ".3f"),
             fmt(pairs / t if t else None, ".3g"), fmt(peak, ".0f"),
             fmt(st["row_err"] if st else None, ".2e"),
             (f"{st['row_min']:.6f} / {st['row_max']:.6f}" if st else "—"),
             fmt(st["recip"] if st else None, ".1e"),
             fmt(dv["abs"] if dv else None, ".2e"), fmt(dv["rel"] if dv else None, ".2e"),
-            fmt(ratio, ".2f")]
+            fmt(ratio, ".2f"), fmt(ratio_matrix, ".2f")]
 
 
 def table(rows):
@@ -564,8 +598,13 @@ def main():
               "- F[i, j] = fraction leaving face i that reaches face j; pvf's matrix is "
               "transposed to that. pairs = N(N−1) ordered pairs; pairs/s = pairs / time.",
               "- pvf time = `compute_viewfactor_matrix` call only (its Numba JIT warm-up is "
-              "reported apart below); ours = the whole `radiosity viewfactors` process.",
-              "- peak MiB = the child process's max RSS (Python + VTK + Numba for pvf).", ""]
+              "reported apart below); ours = the whole `radiosity viewfactors` process "
+              "(load, matrix, report, writing F and its error matrix).",
+              "- matrix s = pvf's call; ours: the `view_factors` phase from its report (the "
+              "matrix with its checks, no file I/O), the like-for-like comparison.",
+              "- peak MiB = the child process's max RSS (Python + VTK + Numba for pvf), "
+              "measured under a small forking wrapper so the script's own memory is not "
+              "counted.", ""]
     rows, details = [], []
 
     def scene_runs(scene, k):
@@ -593,7 +632,8 @@ def main():
             print(f"  pyviewfactor: {t:.3f} s ({n * (n - 1) / t:.4g} pairs/s), JIT warm-up "
                   f"{pv_info['jit_warmup_s']:.2f} s, peak {pv_info['peak_mib']:.0f} MiB, "
                   f"max|1-rowsum| {st['row_err']:.3e}, reciprocity {st['recip']:.1e}")
-            rows.append(row(scene, k, "pyviewfactor", n, t, pv_info["peak_mib"], st))
+            rows.append(row(scene, k, "pyviewfactor", n, t, pv_info["peak_mib"], st,
+                            t_matrix=pv_info["matrix_s"]))
             det = (f"- {scene} k={k}, pyviewfactor: import {pv_info['import_s']:.2f} s, JIT "
                    f"warm-up {pv_info['jit_warmup_s']:.2f} s ({pv_info['warmup_mesh']}); "
                    f"matrix {t:.3f} s, of which SA-30 kernel {pv_info['sa30_s']:.3f} s over "
@@ -629,11 +669,15 @@ def main():
             st = stats(F, areas)
             dv = diff(F, Fp, E) if Fp is not None else None
             ratio = pv_info["matrix_s"] / r["wall_s"] if pv_info else None
+            t_matrix = matrix_seconds(rep)
+            ratio_m = pv_info["matrix_s"] / t_matrix if pv_info and t_matrix else None
             print(f"  ours: {r['wall_s']:.3f} s ({n * (n - 1) / r['wall_s']:.4g} pairs/s), peak "
                   f"{r['peak_mib']:.0f} MiB, max|1-rowsum| {st['row_err']:.3e}, reciprocity "
                   f"{st['recip']:.1e}" + (f", max|F-Fpvf| {dv['abs']:.2e} (rel {dv['rel']:.2e}), "
-                                           f"pvf/ours time {ratio:.2f}" if dv else ""))
-            rows.append(row(scene, k, f"ours (tol {tol})", n, r["wall_s"], r["peak_mib"], st, dv, ratio))
+                                           f"pvf/ours time {ratio:.2f}" if dv else "") +
+                  (f", matrix only {t_matrix:.3f} s (pvf/ours {ratio_m:.2f})" if ratio_m else ""))
+            rows.append(row(scene, k, f"ours (tol {tol})", n, r["wall_s"], r["peak_mib"], st, dv,
+                            ratio, t_matrix, ratio_m))
             det = f"- {scene} k={k}, ours (tol {tol}): {' '.join(str(c) for c in r['cmd'][1:])}"
             if dv:
                 i, j = dv["argmax"]
@@ -694,7 +738,7 @@ def main():
                 print(f"  ours: N={n}, {r['wall_s']:.3f} s, peak {r['peak_mib']:.0f} MiB, row "
                       f"sums {st['row_min']:.6f}..{st['row_max']:.6f} (open box: < 1)")
                 crow.append(row("cornell", s if s != "none" else "—", "ours", n, r["wall_s"],
-                                r["peak_mib"], st))
+                                r["peak_mib"], st, t_matrix=matrix_seconds(rep)))
                 det = f"- cornell {s}: {' '.join(str(c) for c in r['cmd'][1:])}"
                 if st["recip"] is None:
                     det += "; reciprocity not computed (no face areas in the report)"

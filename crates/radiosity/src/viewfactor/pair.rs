@@ -79,6 +79,39 @@ struct Soa {
     w: Vec<f64>,
 }
 
+impl Soa {
+    /// The n × n rule of one polygon.
+    fn of(p: &Poly, n: usize) -> Soa {
+        static TABLE: std::sync::OnceLock<Vec<Vec<(f64, f64)>>> = std::sync::OnceLock::new();
+        let table = TABLE.get_or_init(|| (0..=MAX_ORDER).map(gauss_legendre).collect());
+        let g = &table[n];
+        let mut r = Soa {
+            x: Vec::with_capacity(n * n),
+            y: Vec::with_capacity(n * n),
+            z: Vec::with_capacity(n * n),
+            w: Vec::with_capacity(n * n),
+        };
+        for &(u, wu) in g {
+            for &(v, wv) in g {
+                let (x, j) = p.map(u, v);
+                r.x.push(x.x);
+                r.y.push(x.y);
+                r.z.push(x.z);
+                r.w.push(wu * wv * j);
+            }
+        }
+        r
+    }
+    fn rule(&self) -> Rule<'_> {
+        Rule {
+            x: &self.x,
+            y: &self.y,
+            z: &self.z,
+            w: &self.w,
+        }
+    }
+}
+
 /// One face's rule of one order.
 pub(crate) struct Rule<'a> {
     x: &'a [f64],
@@ -144,7 +177,60 @@ pub(crate) fn product_rule(rp: Rule, np: Vec3, rq: Rule, nq: Vec3) -> f64 {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn product_rule_avx2(rp: Rule, np: Vec3, rq: Rule, nq: Vec3) -> f64 {
-    product_rule_generic(rp, np, rq, nq)
+    // The generic loop written out in 4-lane registers: q's points padded to a multiple
+    // of 4 (zero weight, far away), `n_p · y` and `n_q · y` once per pair, partial sums
+    // per lane weighted by p's weights and reduced once as (l0 + l1) + (l2 + l3), like
+    // the generic code.
+    use std::arch::x86_64::*;
+    const L: usize = 4;
+    const PADDED: usize = MAX_POINTS.div_ceil(L) * L;
+    #[repr(C, align(32))]
+    struct Lanes([f64; PADDED]);
+    let m = rq.w.len();
+    let chunks = m.div_ceil(L);
+    let mut qx = Lanes([0.0; PADDED]);
+    let mut qy = Lanes([0.0; PADDED]);
+    let mut qz = Lanes([0.0; PADDED]);
+    let mut qw = Lanes([0.0; PADDED]);
+    let mut ay = Lanes([0.0; PADDED]);
+    let mut by = Lanes([0.0; PADDED]);
+    for j in 0..chunks * L {
+        let (x, y, z, w) = if j < m {
+            (rq.x[j], rq.y[j], rq.z[j], rq.w[j])
+        } else {
+            (1e30, 1e30, 1e30, 0.0)
+        };
+        qx.0[j] = x;
+        qy.0[j] = y;
+        qz.0[j] = z;
+        qw.0[j] = w;
+        ay.0[j] = np.x * x + np.y * y + np.z * z;
+        by.0[j] = nq.x * x + nq.y * y + nq.z * z;
+    }
+    let mut total = _mm256_setzero_pd();
+    for i in 0..rp.w.len() {
+        let (x, y, z) = (rp.x[i], rp.y[i], rp.z[i]);
+        let ax = _mm256_set1_pd(np.x * x + np.y * y + np.z * z);
+        let bx = _mm256_set1_pd(nq.x * x + nq.y * y + nq.z * z);
+        let (vx, vy, vz) = (_mm256_set1_pd(x), _mm256_set1_pd(y), _mm256_set1_pd(z));
+        let mut acc = _mm256_setzero_pd();
+        for c in 0..chunks {
+            let o = c * L;
+            // SAFETY: o + 4 <= chunks * 4 <= PADDED, and the arrays are 32-byte aligned.
+            let dx = _mm256_sub_pd(_mm256_load_pd(qx.0.as_ptr().add(o)), vx);
+            let dy = _mm256_sub_pd(_mm256_load_pd(qy.0.as_ptr().add(o)), vy);
+            let dz = _mm256_sub_pd(_mm256_load_pd(qz.0.as_ptr().add(o)), vz);
+            let r2 = _mm256_fmadd_pd(dz, dz, _mm256_fmadd_pd(dy, dy, _mm256_mul_pd(dx, dx)));
+            let a = _mm256_sub_pd(_mm256_load_pd(ay.0.as_ptr().add(o)), ax);
+            let b = _mm256_sub_pd(_mm256_load_pd(by.0.as_ptr().add(o)), bx);
+            let num = _mm256_mul_pd(_mm256_load_pd(qw.0.as_ptr().add(o)), _mm256_mul_pd(a, b));
+            acc = _mm256_add_pd(acc, _mm256_div_pd(num, _mm256_mul_pd(r2, r2)));
+        }
+        total = _mm256_fmadd_pd(_mm256_set1_pd(rp.w[i]), acc, total);
+    }
+    let mut lanes = [0.0; L];
+    _mm256_storeu_pd(lanes.as_mut_ptr(), total);
+    -((lanes[0] + lanes[1]) + (lanes[2] + lanes[3])) / PI
 }
 
 #[inline(always)]
@@ -170,7 +256,7 @@ fn product_rule_generic(rp: Rule, np: Vec3, rq: Rule, nq: Vec3) -> f64 {
         ay[j] = np.x * qx[j] + np.y * qy[j] + np.z * qz[j];
         by[j] = nq.x * qx[j] + nq.y * qy[j] + nq.z * qz[j];
     }
-    let mut s = 0.0;
+    let mut total = [0.0; L];
     for i in 0..rp.w.len() {
         let (x, y, z) = (rp.x[i], rp.y[i], rp.z[i]);
         let ax = np.x * x + np.y * y + np.z * z;
@@ -186,9 +272,11 @@ fn product_rule_generic(rp: Rule, np: Vec3, rq: Rule, nq: Vec3) -> f64 {
                 acc[l] += qw[j] * ((ay[j] - ax) * (by[j] - bx)) / (r2 * r2);
             }
         }
-        s += rp.w[i] * ((acc[0] + acc[1]) + (acc[2] + acc[3]));
+        for l in 0..L {
+            total[l] += rp.w[i] * acc[l];
+        }
     }
-    -s / PI
+    -((total[0] + total[1]) + (total[2] + total[3])) / PI
 }
 
 /// Unoccluded pairs: the contour integral near, area quadrature of rising order far.
@@ -231,60 +319,77 @@ impl Unoccluded<'_> {
     /// `A_i F_ij` (m²) with its estimated error, and how it was computed.
     pub fn pair(&self, i: usize, j: usize) -> (AreaFactor, PairKind) {
         let (p, q) = (&self.polys[i], &self.polys[j]);
-        let eps = 1e-12 * p.scale.max(q.scale).max(f64::MIN_POSITIVE);
-        let sq = side(q.points(), p.centroid, p.normal, eps);
-        let sp = side(p.points(), q.centroid, q.normal, eps);
-        if sq == Side::Away || sp == Side::Away {
-            return (
-                AreaFactor {
-                    value: 0.0,
-                    error: 0.0,
-                },
-                PairKind::Zero,
-            );
-        }
-        let d = (q.centroid - p.centroid).length();
-        let ratio = (p.radius + q.radius) / d;
-        if sq == Side::Straddles || sp == Side::Straddles || !(ratio < CONTOUR_RATIO) {
-            return (
-                contour::polygon_to_polygon(p.points(), q.points(), 1e-3 * self.tolerance),
-                PairKind::Contour,
-            );
-        }
-        let mut n = start_order(ratio);
-        let mut prev = product_rule(
-            self.rules.rule(i, n - 1),
-            p.normal,
-            self.rules.rule(j, n - 1),
-            q.normal,
-        );
-        loop {
-            let cur = product_rule(
+        evaluate(p, q, self.tolerance, |n| {
+            product_rule(
                 self.rules.rule(i, n),
                 p.normal,
                 self.rules.rule(j, n),
                 q.normal,
+            )
+        })
+    }
+}
+
+/// `A_p F_pq` (m²) between two polygons with its estimated error, the area rules made on
+/// the fly (for polygons that are not faces of a prepared list).
+pub(crate) fn unoccluded(p: &Poly, q: &Poly, tolerance: f64) -> (AreaFactor, PairKind) {
+    evaluate(p, q, tolerance, |n| {
+        let (rp, rq) = (Soa::of(p, n), Soa::of(q, n));
+        product_rule(rp.rule(), p.normal, rq.rule(), q.normal)
+    })
+}
+
+/// The error-controlled evaluation of one pair; `product(n)` is the n × n-point product
+/// rule's value.
+fn evaluate(
+    p: &Poly,
+    q: &Poly,
+    tolerance: f64,
+    product: impl Fn(usize) -> f64,
+) -> (AreaFactor, PairKind) {
+    let eps = 1e-12 * p.scale.max(q.scale).max(f64::MIN_POSITIVE);
+    let sq = side(q.points(), p.centroid, p.normal, eps);
+    let sp = side(p.points(), q.centroid, q.normal, eps);
+    if sq == Side::Away || sp == Side::Away {
+        return (
+            AreaFactor {
+                value: 0.0,
+                error: 0.0,
+            },
+            PairKind::Zero,
+        );
+    }
+    let d = (q.centroid - p.centroid).length();
+    let ratio = (p.radius + q.radius) / d;
+    let contour = || {
+        (
+            contour::polygon_to_polygon(p.points(), q.points(), 1e-3 * tolerance),
+            PairKind::Contour,
+        )
+    };
+    if sq == Side::Straddles || sp == Side::Straddles || !(ratio < CONTOUR_RATIO) {
+        return contour();
+    }
+    let mut n = start_order(ratio);
+    let mut prev = product(n - 1);
+    loop {
+        let cur = product(n);
+        let diff = (cur - prev).abs();
+        if diff <= tolerance * cur.abs() {
+            // The change between orders, but never less than what was asked for.
+            return (
+                AreaFactor {
+                    value: cur.max(0.0),
+                    error: diff.max(tolerance * cur.abs()),
+                },
+                PairKind::Area(n as u8),
             );
-            let diff = (cur - prev).abs();
-            if diff <= self.tolerance * cur.abs() {
-                // The change between orders, but never less than what was asked for.
-                return (
-                    AreaFactor {
-                        value: cur.max(0.0),
-                        error: diff.max(self.tolerance * cur.abs()),
-                    },
-                    PairKind::Area(n as u8),
-                );
-            }
-            if n == MAX_ORDER {
-                return (
-                    contour::polygon_to_polygon(p.points(), q.points(), 1e-3 * self.tolerance),
-                    PairKind::Contour,
-                );
-            }
-            prev = cur;
-            n += 1;
         }
+        if n == MAX_ORDER {
+            return contour();
+        }
+        prev = cur;
+        n += 1;
     }
 }
 
@@ -323,7 +428,13 @@ impl Visibility<'_> {
     /// The visible fraction V (kernel-weighted, 0..1) of the pair and its standard error,
     /// and the number of rays cast.
     pub fn fraction(&self, i: usize, j: usize) -> (f64, f64, usize) {
-        let (p, q) = (&self.polys[i], &self.polys[j]);
+        let key = mix64(((i as u64) << 32) | j as u64);
+        self.between(&self.polys[i], i, &self.polys[j], j, key)
+    }
+
+    /// [`Visibility::fraction`] between two polygons lying on faces `i` and `j` (whose
+    /// triangles cannot block), seeded by `key`.
+    pub fn between(&self, p: &Poly, i: usize, q: &Poly, j: usize, key: u64) -> (f64, f64, usize) {
         let skip = |t: u32| {
             let f = self.tri_face[t as usize] as usize;
             f == i || f == j
@@ -343,7 +454,7 @@ impl Visibility<'_> {
         let o = &self.options;
         let m = o.strata;
         let per_batch = m * m;
-        let mut rng = SplitMix64(mix64(self.seed ^ mix64(((i as u64) << 32) | j as u64)));
+        let mut rng = SplitMix64(mix64(self.seed ^ key));
         let (mut sum_wv, mut sum_w) = (0.0, 0.0);
         let mut batches: Vec<(f64, f64)> = Vec::new();
         let mut perm: Vec<usize> = (0..per_batch).collect();
@@ -410,4 +521,54 @@ fn batch_error(batches: &[(f64, f64)], sum_w: f64, sum_wv: f64) -> (f64, f64) {
         .sum::<f64>()
         / (b - 1.0);
     (frac, (var / b).sqrt())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The AVX2 kernel computes the generic loop's sums in the same order: the two agree to
+    /// rounding for every order, triangles and quads, near and far.
+    #[test]
+    fn vector_kernel_matches_the_generic_loop() {
+        let quad = |o: Vec3, u: Vec3, v: Vec3| Poly::new(&[o, o + u, o + u + v, o + v]);
+        let polys = [
+            quad(Vec3::ZERO, Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 0.0, 1.0)),
+            quad(
+                Vec3::new(0.2, 1.3, 0.1),
+                Vec3::new(0.0, 0.0, 0.7),
+                Vec3::new(0.9, 0.0, 0.0),
+            ),
+            Poly::new(&[
+                Vec3::new(3.0, 0.5, 0.0),
+                Vec3::new(3.0, 0.5, 1.0),
+                Vec3::new(3.0, 1.5, 0.2),
+            ]),
+        ];
+        let rules = Rules::new(&polys);
+        let mut checked = 0;
+        for i in 0..polys.len() {
+            for j in 0..polys.len() {
+                if i == j {
+                    continue;
+                }
+                for n in 1..=MAX_ORDER {
+                    let (rp, rq) = (rules.rule(i, n), rules.rule(j, n));
+                    let g = product_rule_generic(
+                        rules.rule(i, n),
+                        polys[i].normal,
+                        rules.rule(j, n),
+                        polys[j].normal,
+                    );
+                    let v = product_rule(rp, polys[i].normal, rq, polys[j].normal);
+                    assert!(
+                        (v - g).abs() <= 1e-13 * g.abs().max(1e-300),
+                        "pair {i}-{j} order {n}: {v} vs {g}"
+                    );
+                    checked += 1;
+                }
+            }
+        }
+        assert_eq!(checked, 6 * MAX_ORDER);
+    }
 }
