@@ -145,7 +145,9 @@ pub struct InspectArgs {
 #[derive(Args, Debug, Clone)]
 pub struct SceneArgs {
     /// Scene file: .obj (with its .mtl) or .toml (the native scene file,
-    /// docs/scene-file.md). Omitted: the built-in Cornell box.
+    /// docs/scene-file.md), or a built-in scene: builtin:cornell, builtin:interior[:DETAIL]
+    /// (a generated furnished room, about 35 000 triangles × DETAIL). Omitted: the
+    /// built-in Cornell box.
     pub scene: Option<PathBuf>,
     /// Length unit of the scene file's coordinates (a .toml file states its own).
     #[arg(long, value_enum, default_value_t = Units::M)]
@@ -225,6 +227,12 @@ pub struct SolveOptions {
     /// [default: 4].
     #[arg(long, value_name = "GIB")]
     pub memory_budget: Option<f64>,
+    /// Hierarchical solver: refine a link while its estimated error — the radiosity it
+    /// gives its receiver, ρ B F, times the kernel's variation over the pair — exceeds
+    /// this (W/m²; smaller is finer). Default: 0.001 × the mean emitted exitance
+    /// (emitted power / total area).
+    #[arg(long, value_name = "W/M2")]
+    pub hr_threshold: Option<f64>,
     /// Worker threads (default: all cores). Results do not depend on it.
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
@@ -248,6 +256,10 @@ pub enum SolverArg {
     Series,
     /// Progressive refinement (shooting); needs no stored matrix.
     Progressive,
+    /// Hierarchical radiosity with BF refinement (Hanrahan et al. 1991): links between
+    /// elements at whatever level suffices, no matrix; leaves no finer than the mesh's
+    /// elements (--elements / --max-element-size), threshold --hr-threshold.
+    Hierarchical,
 }
 
 #[derive(Args, Debug, Clone)]

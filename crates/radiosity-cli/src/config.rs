@@ -19,6 +19,7 @@ pub fn solver_kind(s: SolverArg) -> SolverKind {
         SolverArg::GaussSeidel => SolverKind::GaussSeidel,
         SolverArg::Series => SolverKind::Series,
         SolverArg::Progressive => SolverKind::Progressive,
+        SolverArg::Hierarchical => SolverKind::Hierarchical,
     }
 }
 
@@ -109,6 +110,12 @@ pub fn solve_config(o: &SolveOptions, metres_per_unit: f64, file: &FileOptions) 
         memory_budget: memory_budget_bytes(
             o.memory_budget.or(file.memory_budget_gib).unwrap_or(4.0),
         )?,
+        hierarchical_threshold: match o.hr_threshold {
+            Some(t) if !(t.is_finite() && t > 0.0) => {
+                bail!("--hr-threshold must be a positive radiosity in W/m², got {t}")
+            }
+            t => t,
+        },
     })
 }
 

@@ -74,6 +74,28 @@ fn mesh_file(path: &Path, metres_per_unit: f64, allow_outside_paths: bool) -> Re
 }
 
 /// The scene description: the file given, or the built-in Cornell box.
+/// A built-in scene by name: `cornell`, or `interior[:DETAIL]` (the generated furnished
+/// room, DETAIL 1..=64, default 1: about 35 000 triangles per unit of detail).
+fn builtin(name: &str) -> Result<SceneDesc> {
+    use radiosity::scene::generated::interior_desc;
+    let (base, arg) = match name.split_once(':') {
+        Some((b, a)) => (b, Some(a)),
+        None => (name, None),
+    };
+    match (base, arg) {
+        ("cornell", None) => Ok(presets::cornell_box_desc()),
+        ("interior", None) => Ok(interior_desc(1)),
+        ("interior", Some(d)) => match d.parse::<usize>() {
+            Ok(d) if (1..=64).contains(&d) => Ok(interior_desc(d)),
+            _ => bail!("builtin:interior:{d}: the detail must be a whole number from 1 to 64"),
+        },
+        _ => bail!(
+            "unknown built-in scene builtin:{name} (there are builtin:cornell and \
+             builtin:interior[:DETAIL])"
+        ),
+    }
+}
+
 pub fn scene(
     path: Option<&Path>,
     metres_per_unit: f64,
@@ -85,6 +107,12 @@ pub fn scene(
             options: FileOptions::default(),
         });
     };
+    if let Some(name) = path.to_str().and_then(|s| s.strip_prefix("builtin:")) {
+        return Ok(Loaded {
+            desc: builtin(name)?,
+            options: FileOptions::default(),
+        });
+    }
     if extension(path) != "toml" {
         return Ok(Loaded {
             desc: mesh_file(path, metres_per_unit, allow_outside_paths)?,

@@ -112,6 +112,15 @@ impl Observer for Reporter {
             }
         }
     }
+    fn note(&self, _phase: Phase, text: &str) {
+        if self.quiet {
+            return;
+        }
+        match self.bar.lock().unwrap().as_ref() {
+            Some(b) => b.println(text),
+            None => eprintln!("  {text}"),
+        }
+    }
     fn end(&self, phase: Phase, elapsed: Duration) {
         if let Some(b) = self.bar.lock().unwrap().take() {
             b.finish_and_clear();

@@ -32,6 +32,10 @@ pub struct Config {
     /// Memory the dense form factor matrix may use, bytes (default 4 GiB). Above it,
     /// progressive refinement computes rows as it shoots; other solvers refuse.
     pub memory_budget: u64,
+    /// Hierarchical solver: refinement threshold, W/m² of radiosity error per link
+    /// (`None`: [`crate::solve::hierarchical::DEFAULT_THRESHOLD`] × the mean emitted
+    /// exitance).
+    pub hierarchical_threshold: Option<f64>,
 }
 
 /// Rays per pair for the hemicube's near field.
@@ -55,6 +59,7 @@ impl Default for Config {
                 max_iterations: None,
             },
             memory_budget: DEFAULT_MEMORY_BUDGET,
+            hierarchical_threshold: None,
         }
     }
 }
@@ -99,6 +104,9 @@ pub trait Observer: Sync {
     fn advance(&self, _phase: Phase, _done: u64) {}
     /// A solver step finished.
     fn step(&self, _progress: &Progress) {}
+    /// A line about the work in progress (the hierarchical solver's refinement passes:
+    /// leaves, links).
+    fn note(&self, _phase: Phase, _text: &str) {}
     /// A phase ended after `elapsed`.
     fn end(&self, _phase: Phase, _elapsed: Duration) {}
 }
@@ -129,6 +137,8 @@ pub struct Outcome {
     pub timings: Vec<(Phase, Duration)>,
     /// The form factor matrix, when it was stored.
     pub matrix: Option<FormFactorMatrix>,
+    /// The hierarchical solver's elements and links (that solver only).
+    pub hierarchy: Option<HierarchyStats>,
 }
 
 fn timed<T>(
@@ -170,9 +180,22 @@ pub fn scene_triangles(scene: &Scene) -> (Vec<[crate::math::Vec3; 3]>, Vec<u32>)
 /// Mesh, compute form factors, solve and check the energy balance.
 pub fn solve(scene: &Scene, config: &Config, obs: &dyn Observer) -> Result<Outcome> {
     let mut timings = Vec::new();
+    let settings = match (config.solver, config.mesh) {
+        // The hierarchical solver's leaves are no finer than the output mesh's elements;
+        // a count means elements of the size that would tile the scene's area that many
+        // times (a scene of more faces than that still gets its large faces split).
+        (SolverKind::Hierarchical, MeshSettings::TargetElements(n)) if n > 0 => {
+            let area: f64 = scene.geometry().faces.iter().map(|f| f.area).sum();
+            MeshSettings::MaxElementSize((area / n as f64).sqrt())
+        }
+        (_, m) => m,
+    };
     let mesh = timed(obs, &mut timings, Phase::Mesh, None, || {
-        Mesh::build(scene.geometry(), config.mesh)
+        Mesh::build(scene.geometry(), settings)
     })?;
+    if config.solver == SolverKind::Hierarchical {
+        return solve_hierarchical(scene, config, obs, mesh, timings);
+    }
     let n = mesh.len();
     let fits = FormFactorMatrix::bytes(n) <= config.memory_budget as u128;
     if !fits && config.solver.needs_matrix() {
@@ -278,7 +301,127 @@ pub fn solve(scene: &Scene, config: &Config, obs: &dyn Observer) -> Result<Outco
         matrix_stored: matrix.is_some(),
         timings,
         matrix,
+        hierarchy: None,
     })
+}
+
+/// The hierarchical solver: its leaves are no finer than the output mesh's elements, and
+/// the mesh gets the radiosity of the leaf that holds each element's centroid.
+fn solve_hierarchical(
+    scene: &Scene,
+    config: &Config,
+    obs: &dyn Observer,
+    mesh: Mesh,
+    mut timings: Vec<(Phase, Duration)>,
+) -> Result<Outcome> {
+    use crate::solve::hierarchical::{Hierarchical, HierarchicalConfig};
+    let system = System::new(scene, &mesh);
+    let (bvh, tri_face) = timed(obs, &mut timings, Phase::Bvh, None, || {
+        let (tris, face) = scene_triangles(scene);
+        (Bvh::build(&tris), face)
+    });
+    // The smallest element: the output mesh's largest element edge.
+    let mut min_size: f64 = 0.0;
+    for e in 0..mesh.len() {
+        let (p, k) = mesh.element_points(ElementId(e as u32));
+        for a in 0..k {
+            min_size = min_size.max((p[(a + 1) % k] - p[a]).length());
+        }
+    }
+    let mut hc = HierarchicalConfig::for_scene(scene, min_size);
+    if let Some(t) = config.hierarchical_threshold {
+        hc.threshold = t;
+    }
+    let max_steps = config.stop.max_iterations.unwrap_or(10_000);
+    let (hr, history) = timed(obs, &mut timings, Phase::Solve, None, || -> Result<_> {
+        let mut hr = Hierarchical::new(scene, hc, &bvh, &tri_face, config.stop.tolerance)?;
+        let mut history = Vec::new();
+        obs.note(
+            Phase::Solve,
+            &format!(
+                "initial links: {} leaves, {} links, {} clusters",
+                hr.leaves(),
+                hr.links(),
+                hr.clusters()
+            ),
+        );
+        for _ in 0..max_steps {
+            let (kind, p) = hr.step();
+            if kind == crate::solve::hierarchical::StepKind::Refine {
+                obs.note(
+                    Phase::Solve,
+                    &format!(
+                        "refinement pass {}: {} leaves, {} links",
+                        hr.passes,
+                        hr.leaves(),
+                        hr.links()
+                    ),
+                );
+            }
+            obs.step(&p);
+            history.push(p);
+            if hr.converged() {
+                break;
+            }
+        }
+        Ok((hr, history))
+    })?;
+    let rs = hr.row_sums();
+    let mut radiosity = Vec::with_capacity(mesh.len());
+    let mut irradiance = Vec::with_capacity(mesh.len());
+    let mut row_sums = Vec::with_capacity(mesh.len());
+    for e in 0..mesh.len() {
+        let (b, h, rs) = hr.at(mesh.element_face[e], mesh.element_centroid[e], &rs);
+        radiosity.push(b);
+        irradiance.push(h);
+        row_sums.push(rs);
+    }
+    let solution = Solution {
+        radiosity,
+        irradiance,
+    };
+    let stats = FormFactorStats::from_row_sums(&row_sums, &system.area);
+    let energy = hr.energy_balance();
+    Ok(Outcome {
+        mesh,
+        system,
+        solution,
+        form_factor_stats: stats,
+        row_sums,
+        energy,
+        history,
+        matrix_stored: false,
+        timings,
+        matrix: None,
+        hierarchy: Some(HierarchyStats {
+            elements: hr.elements(),
+            clusters: hr.clusters(),
+            leaves: hr.leaves(),
+            links: hr.links(),
+            passes: hr.passes,
+            memory_bytes: hr.memory_bytes(),
+            threshold: hc.threshold,
+        }),
+    })
+}
+
+/// What the hierarchical solver built.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct HierarchyStats {
+    /// Nodes at all levels: elements and clusters.
+    pub elements: usize,
+    /// Clusters (0 for scenes of up to [`crate::solve::hierarchical::FLAT_FACES`] faces).
+    pub clusters: usize,
+    /// Leaf elements.
+    pub leaves: usize,
+    /// Links.
+    pub links: usize,
+    /// Refinement passes.
+    pub passes: usize,
+    /// Memory of elements, links and radiosity arrays, bytes.
+    pub memory_bytes: usize,
+    /// The refinement threshold used, W/m².
+    pub threshold: f64,
 }
 
 /// Row sums computed row by row without storing F.

@@ -193,6 +193,7 @@ fn furnace(method: Method, progressive: bool) {
             solver: SolverKind::Progressive,
             stop: st,
             memory_budget: 0,
+            hierarchical_threshold: None,
         };
         let out = pipeline::solve(&scene, &config, &Silent).unwrap();
         assert!(!out.matrix_stored);

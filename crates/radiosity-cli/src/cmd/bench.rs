@@ -13,7 +13,7 @@ use radiosity::geometry::MeshSettings;
 use radiosity::math::SplitMix64;
 use radiosity::pipeline::{self, scene_triangles, Config};
 use radiosity::render::{render, RenderSettings};
-use radiosity::solve::{SolverKind, StopCriteria};
+use radiosity::solve::StopCriteria;
 use radiosity::Vec3;
 use std::time::Instant;
 
@@ -54,7 +54,7 @@ fn pipeline_table(args: &BenchArgs) -> Result<()> {
             for &s in &args.solvers {
                 let solver = crate::config::solver_kind(s);
                 let fits = radiosity::formfactor::FormFactorMatrix::bytes(n) <= budget as u128;
-                if !fits && solver != SolverKind::Progressive {
+                if !fits && solver.needs_matrix() {
                     println!(
                         "| {n} | {} | {} | – | refused: dense F needs {} | | | | | | | | |",
                         method.name(),
@@ -69,6 +69,7 @@ fn pipeline_table(args: &BenchArgs) -> Result<()> {
                     solver,
                     stop: StopCriteria::new(args.tolerance, None)?,
                     memory_budget: budget,
+                    hierarchical_threshold: None,
                 };
                 crate::alloc::reset_peak();
                 let rep = Reporter::new(true);

@@ -87,6 +87,18 @@ pub fn solve_loaded(
 }
 
 pub fn print_summary(config: &Config, o: &Outcome) {
+    if let Some(h) = &o.hierarchy {
+        eprintln!(
+            "hierarchy: {} nodes ({} leaves, {} clusters), {} links, {} refinement passes, {} (threshold {:.3e} W/m²)",
+            h.elements,
+            h.leaves,
+            h.clusters,
+            h.links,
+            h.passes,
+            crate::progress::human_bytes(h.memory_bytes as u64),
+            h.threshold
+        );
+    }
     let st = &o.form_factor_stats;
     eprintln!(
         "elements: {} ({}), form factors: {}{}",

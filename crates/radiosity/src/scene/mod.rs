@@ -3,6 +3,7 @@
 
 mod build;
 pub mod desc;
+pub mod generated;
 pub mod presets;
 pub mod summary;
 

@@ -19,6 +19,7 @@
 //! unshot power `Σ_i A_i Δb_i / Σ_i A_i e_i` the same way.
 
 pub mod gauss_seidel;
+pub mod hierarchical;
 pub mod jacobi;
 pub mod progressive;
 pub mod series;
@@ -195,6 +196,9 @@ pub enum SolverKind {
     Series,
     /// [`progressive::Progressive`].
     Progressive,
+    /// [`hierarchical::Hierarchical`]: its own elements and links, no form factor
+    /// matrix; run by [`crate::pipeline::solve`].
+    Hierarchical,
 }
 
 impl SolverKind {
@@ -205,11 +209,12 @@ impl SolverKind {
             SolverKind::GaussSeidel => "gauss-seidel",
             SolverKind::Series => "series",
             SolverKind::Progressive => "progressive",
+            SolverKind::Hierarchical => "hierarchical",
         }
     }
     /// Whether the solver needs the matrix stored.
     pub fn needs_matrix(self) -> bool {
-        self != SolverKind::Progressive
+        !matches!(self, SolverKind::Progressive | SolverKind::Hierarchical)
     }
 }
 
@@ -269,6 +274,13 @@ pub fn make_solver<'a>(
         )),
         SolverKind::Series => Box::new(series::NeumannSeries::new(system, need("series")?)),
         SolverKind::Progressive => Box::new(progressive::Progressive::new(system, transport)),
+        SolverKind::Hierarchical => {
+            return Err(Error::new(
+                ErrorKind::InvalidConfig,
+                "the hierarchical solver builds its own elements and links: run it through \
+                 pipeline::solve",
+            ))
+        }
     })
 }
 

@@ -79,35 +79,45 @@ struct Soa {
     w: Vec<f64>,
 }
 
-impl Soa {
-    /// The n × n rule of one polygon.
-    fn of(p: &Poly, n: usize) -> Soa {
+/// The n × n rule of one polygon on the stack (for polygons not in a [`Rules`] list).
+struct LocalRule {
+    x: [f64; MAX_POINTS],
+    y: [f64; MAX_POINTS],
+    z: [f64; MAX_POINTS],
+    w: [f64; MAX_POINTS],
+    len: usize,
+}
+
+impl LocalRule {
+    fn of(p: &Poly, n: usize) -> LocalRule {
         static TABLE: std::sync::OnceLock<Vec<Vec<(f64, f64)>>> = std::sync::OnceLock::new();
         let table = TABLE.get_or_init(|| (0..=MAX_ORDER).map(gauss_legendre).collect());
-        let g = &table[n];
-        let mut r = Soa {
-            x: Vec::with_capacity(n * n),
-            y: Vec::with_capacity(n * n),
-            z: Vec::with_capacity(n * n),
-            w: Vec::with_capacity(n * n),
+        let mut r = LocalRule {
+            x: [0.0; MAX_POINTS],
+            y: [0.0; MAX_POINTS],
+            z: [0.0; MAX_POINTS],
+            w: [0.0; MAX_POINTS],
+            len: n * n,
         };
-        for &(u, wu) in g {
-            for &(v, wv) in g {
+        let mut k = 0;
+        for &(u, wu) in &table[n] {
+            for &(v, wv) in &table[n] {
                 let (x, j) = p.map(u, v);
-                r.x.push(x.x);
-                r.y.push(x.y);
-                r.z.push(x.z);
-                r.w.push(wu * wv * j);
+                r.x[k] = x.x;
+                r.y[k] = x.y;
+                r.z[k] = x.z;
+                r.w[k] = wu * wv * j;
+                k += 1;
             }
         }
         r
     }
     fn rule(&self) -> Rule<'_> {
         Rule {
-            x: &self.x,
-            y: &self.y,
-            z: &self.z,
-            w: &self.w,
+            x: &self.x[..self.len],
+            y: &self.y[..self.len],
+            z: &self.z[..self.len],
+            w: &self.w[..self.len],
         }
     }
 }
@@ -319,7 +329,7 @@ impl Unoccluded<'_> {
     /// `A_i F_ij` (m²) with its estimated error, and how it was computed.
     pub fn pair(&self, i: usize, j: usize) -> (AreaFactor, PairKind) {
         let (p, q) = (&self.polys[i], &self.polys[j]);
-        evaluate(p, q, self.tolerance, |n| {
+        evaluate(p, q, self.tolerance, 1e-3 * self.tolerance, |n| {
             product_rule(
                 self.rules.rule(i, n),
                 p.normal,
@@ -331,12 +341,27 @@ impl Unoccluded<'_> {
 }
 
 /// `A_p F_pq` (m²) between two polygons with its estimated error, the area rules made on
-/// the fly (for polygons that are not faces of a prepared list).
-pub(crate) fn unoccluded(p: &Poly, q: &Poly, tolerance: f64) -> (AreaFactor, PairKind) {
-    evaluate(p, q, tolerance, |n| {
-        let (rp, rq) = (Soa::of(p, n), Soa::of(q, n));
+/// the fly (for polygons that are not faces of a prepared list), with the contour
+/// integral's own relative tolerance for close pairs.
+pub(crate) fn unoccluded_with(
+    p: &Poly,
+    q: &Poly,
+    tolerance: f64,
+    contour_tolerance: f64,
+) -> (AreaFactor, PairKind) {
+    evaluate(p, q, tolerance, contour_tolerance, |n| {
+        let (rp, rq) = (LocalRule::of(p, n), LocalRule::of(q, n));
         product_rule(rp.rule(), p.normal, rq.rule(), q.normal)
     })
+}
+
+/// `A_p F_pq` (m²) by the n × n-point product rule alone, no error control: a cheap
+/// value for pairs whose accuracy matters little (never below 0). Both polygons must be
+/// wholly in front of each other's plane.
+pub(crate) fn area_rule(p: &Poly, q: &Poly, n: usize) -> f64 {
+    let n = n.clamp(1, MAX_ORDER);
+    let (rp, rq) = (LocalRule::of(p, n), LocalRule::of(q, n));
+    product_rule(rp.rule(), p.normal, rq.rule(), q.normal).max(0.0)
 }
 
 /// The error-controlled evaluation of one pair; `product(n)` is the n × n-point product
@@ -345,6 +370,7 @@ fn evaluate(
     p: &Poly,
     q: &Poly,
     tolerance: f64,
+    contour_tolerance: f64,
     product: impl Fn(usize) -> f64,
 ) -> (AreaFactor, PairKind) {
     let eps = 1e-12 * p.scale.max(q.scale).max(f64::MIN_POSITIVE);
@@ -363,7 +389,7 @@ fn evaluate(
     let ratio = (p.radius + q.radius) / d;
     let contour = || {
         (
-            contour::polygon_to_polygon(p.points(), q.points(), 1e-3 * tolerance),
+            contour::polygon_to_polygon(p.points(), q.points(), contour_tolerance),
             PairKind::Contour,
         )
     };
@@ -456,8 +482,19 @@ impl Visibility<'_> {
         let per_batch = m * m;
         let mut rng = SplitMix64(mix64(self.seed ^ key));
         let (mut sum_wv, mut sum_w) = (0.0, 0.0);
-        let mut batches: Vec<(f64, f64)> = Vec::new();
-        let mut perm: Vec<usize> = (0..per_batch).collect();
+        let mut batches = BatchSums::default();
+        // The permutation on the stack for up to 8 × 8 strata (no allocation per pair).
+        let mut perm_small = [0usize; 64];
+        let mut perm_large: Vec<usize> = Vec::new();
+        let perm: &mut [usize] = if per_batch <= perm_small.len() {
+            &mut perm_small[..per_batch]
+        } else {
+            perm_large.resize(per_batch, 0);
+            &mut perm_large
+        };
+        for (k, p) in perm.iter_mut().enumerate() {
+            *p = k;
+        }
         let mut rays = 0;
         loop {
             // A batch: m × m strata on each face, paired by a random permutation.
@@ -488,12 +525,12 @@ impl Visibility<'_> {
                     bwv += w;
                 }
             }
-            batches.push((bw, bwv));
+            batches.add(bw, bwv);
             sum_w += bw;
             sum_wv += bwv;
-            let done = batches.len() * per_batch;
-            if batches.len() >= o.min_batches.max(2) {
-                let (frac, err) = batch_error(&batches, sum_w, sum_wv);
+            let done = batches.count * per_batch;
+            if batches.count >= o.min_batches.max(2) {
+                let (frac, err) = batches.error(sum_w, sum_wv);
                 if err <= o.target_error || done >= o.max_samples {
                     return (frac, err, rays);
                 }
@@ -502,25 +539,40 @@ impl Visibility<'_> {
     }
 }
 
-/// The ratio estimate Σ w v / Σ w over all batches, and its standard error from the
-/// spread of the batch ratios (batch means capture the stratification's gain).
-fn batch_error(batches: &[(f64, f64)], sum_w: f64, sum_wv: f64) -> (f64, f64) {
-    if !(sum_w > 0.0) {
-        return (1.0, 0.0);
+/// Running sums over the batches of one pair: enough for the ratio estimate and its
+/// standard error without keeping the batches.
+#[derive(Default)]
+struct BatchSums {
+    count: usize,
+    /// Σ w², Σ w·wv, Σ wv² over batches.
+    ww: f64,
+    wv: f64,
+    vv: f64,
+}
+
+impl BatchSums {
+    fn add(&mut self, w: f64, wv: f64) {
+        self.count += 1;
+        self.ww += w * w;
+        self.wv += w * wv;
+        self.vv += wv * wv;
     }
-    let frac = (sum_wv / sum_w).clamp(0.0, 1.0);
-    let b = batches.len() as f64;
-    let mean_w = sum_w / b;
-    // Linearised variance of a ratio estimator: Var(Σ (wv − V w)) / (Σ w)².
-    let var: f64 = batches
-        .iter()
-        .map(|&(w, wv)| {
-            let d = (wv - frac * w) / mean_w;
-            d * d
-        })
-        .sum::<f64>()
-        / (b - 1.0);
-    (frac, (var / b).sqrt())
+
+    /// The ratio estimate Σ w v / Σ w over all batches, and its standard error from the
+    /// spread between batches: the linearised variance of a ratio estimator,
+    /// `Var(Σ (wv − V w)) / (Σ w)²`, from the running sums.
+    fn error(&self, sum_w: f64, sum_wv: f64) -> (f64, f64) {
+        if !(sum_w > 0.0) {
+            return (1.0, 0.0);
+        }
+        let frac = (sum_wv / sum_w).clamp(0.0, 1.0);
+        let b = self.count as f64;
+        let mean_w = sum_w / b;
+        // Σ (wv − f w)² expanded; it cannot be negative but rounding can make it so.
+        let ss = (self.vv - 2.0 * frac * self.wv + frac * frac * self.ww).max(0.0);
+        let var = ss / (mean_w * mean_w) / (b - 1.0);
+        (frac, (var / b).sqrt())
+    }
 }
 
 #[cfg(test)]
@@ -533,7 +585,11 @@ mod tests {
     fn vector_kernel_matches_the_generic_loop() {
         let quad = |o: Vec3, u: Vec3, v: Vec3| Poly::new(&[o, o + u, o + u + v, o + v]);
         let polys = [
-            quad(Vec3::ZERO, Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 0.0, 1.0)),
+            quad(
+                Vec3::ZERO,
+                Vec3::new(1.0, 0.0, 0.0),
+                Vec3::new(0.0, 0.0, 1.0),
+            ),
             quad(
                 Vec3::new(0.2, 1.3, 0.1),
                 Vec3::new(0.0, 0.0, 0.7),

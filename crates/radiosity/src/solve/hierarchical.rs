@@ -1,0 +1,1313 @@
+//! Hierarchical radiosity (Hanrahan, Salzman & Aupperle 1991) with BF refinement and
+//! clustering (Smits, Arvo & Greenberg 1994; Sillion 1995).
+//!
+//! **Elements.** Every input face is the root of a quadtree of elements (a quad splits into
+//! four at its edge midpoints, a triangle into four at its edge midpoints), down to a
+//! smallest edge length.
+//!
+//! **Clusters.** Above the faces sits a binary tree of clusters, built by median splits of
+//! the face centroids along the longest axis, with up to [`CLUSTER_LEAF`] faces per leaf
+//! cluster (scenes of up to [`FLAT_FACES`] faces get one flat root instead, whose
+//! children are the faces). A cluster exchanges energy as a whole: its members' areas
+//! projected on the six axis directions, `P±x = Σ A max(0, ±n_x)` and so on (m²), give
+//! its projected area toward a direction ω, `P(ω) = Σ_k |ω_k| P_{sign ω_k, k}`; what it
+//! receives along a link is shared among its members in proportion to that (pushed down
+//! as an irradiance per axis bin), and what it sends is the members' radiosity weighted
+//! the same way. Scenes of many small triangles therefore start from one self-link of
+//! the root cluster, not n² links between input polygons.
+//!
+//! **Links.** Energy moves along links between nodes (elements or clusters) at whatever
+//! level suffices. A link between p and q is refined — the larger of the two is split
+//! (a cluster into its children, an element into four) and its children linked to the
+//! other — while its estimated error, the radiosity it gives its receiver `ρ_p B_q F_pq`
+//! (or the other way; BF refinement) times the square of how much the kernel can vary
+//! over the pair, `min(1, (R_p + R_q) / d)²` (1 where visibility is partial; the square
+//! root for links with a cluster, whose spreading over members is cruder), exceeds the
+//! threshold ε (W/m²). Links with a cluster on either side are made only between nodes
+//! whose bounding spheres are apart. Each link stores
+//! `S_pq = A_p F_pq = A_q F_qp` (m²), so both directions share one number and energy is
+//! conserved exactly. Between two elements S is the unoccluded factor from the same
+//! error-controlled contour/area quadrature as [`crate::viewfactor`]; with a cluster on
+//! either side it is `P_p(ω) P_q(−ω) / (π d²)`. Either way it is multiplied by the
+//! visible fraction sampled by rays through the BVH (a fraction, not a yes/no).
+//!
+//! **Solve.** A solve alternates **gather** sweeps (every link carries radiosity both ways;
+//! then **push–pull**: irradiance pushed down to the leaves, `B = E + ρ H` there,
+//! radiosity pulled up as area averages) with **refinement** passes that re-test every
+//! link with the current radiosity, until a pass refines nothing and the sweep residual is
+//! below the tolerance. [`Hierarchical::step`] does one sweep or one pass. The factors of
+//! new links are computed in parallel (behind the `parallel` feature), in a fixed order,
+//! so the result does not depend on the thread count.
+//!
+//! Row sums (`Σ_j F_ij` of a leaf over its own and its ancestors' links) come from the
+//! same `S` (a gather of unit radiosity), so the energy balance measures convergence and
+//! nothing else.
+
+use crate::accel::{Bvh, Ray};
+use crate::error::{Error, ErrorKind, Result};
+use crate::geometry::FaceId;
+use crate::math::{mix64, Rgb, SplitMix64, Vec3, PI};
+use crate::scene::Scene;
+use crate::solve::Progress;
+use crate::viewfactor::pair::{self, Poly, Visibility};
+use crate::viewfactor::VisibilityOptions;
+
+/// Settings of the hierarchical solver.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HierarchicalConfig {
+    /// Refinement threshold ε, W/m²: a link is refined while its estimated error — the
+    /// radiosity it gives its receiver, `ρ_p B_q F_pq` (largest channel), times the square
+    /// of how much the kernel can vary over the pair, `min(1, (R_p + R_q) / d)²` (1 where
+    /// visibility is partial; for a link with a cluster, the variation's square root) —
+    /// exceeds it. Typical: [`DEFAULT_THRESHOLD`] × the scene's mean emitted exitance
+    /// (emitted power over total area); smaller is finer.
+    pub threshold: f64,
+    /// Smallest element edge, m: elements are not split below it.
+    pub min_size: f64,
+    /// Relative accuracy of each element-to-element link's unoccluded factor (1e-3: far
+    /// below what the refinement threshold lets a link get wrong).
+    pub tolerance: f64,
+    /// Visibility rays per element-to-element link: a batch is `strata²` rays; see
+    /// [`VisibilityOptions`].
+    pub visibility: VisibilityOptions,
+    /// Visibility rays per link with a cluster on either side (16).
+    pub cluster_rays: usize,
+    /// Seed of the visibility rays.
+    pub seed: u64,
+}
+
+impl HierarchicalConfig {
+    /// Defaults for a scene: ε = [`DEFAULT_THRESHOLD`] × the mean emitted exitance (the
+    /// emitted power's largest channel over the total area, W/m²), so that it scales with
+    /// the light and not with the size of the scene.
+    pub fn for_scene(scene: &Scene, min_size: f64) -> HierarchicalConfig {
+        let area: f64 = scene.geometry().faces.iter().map(|f| f.area).sum();
+        let mean = scene.emitted_power().max_channel() / area.max(f64::MIN_POSITIVE);
+        HierarchicalConfig {
+            threshold: DEFAULT_THRESHOLD * mean,
+            min_size,
+            tolerance: 1e-3,
+            visibility: VisibilityOptions {
+                strata: 2,
+                min_batches: 2,
+                max_samples: 64,
+                target_error: 0.02,
+            },
+            cluster_rays: 16,
+            seed: 1,
+        }
+    }
+}
+
+/// Default refinement threshold as a fraction of the scene's mean emitted exitance.
+pub const DEFAULT_THRESHOLD: f64 = 1e-3;
+
+/// Most faces in a leaf cluster.
+pub const CLUSTER_LEAF: usize = 4;
+
+/// Scenes with at most this many faces get no cluster tree (one flat root).
+pub const FLAT_FACES: usize = 256;
+
+const NONE: u32 = u32::MAX;
+
+/// One node: an element of a face's quadtree, or a cluster of faces.
+#[derive(Clone, Debug)]
+struct Node {
+    /// The element's polygon; `None` for a cluster.
+    poly: Option<Poly>,
+    /// The element's face; NONE for a cluster.
+    face: u32,
+    /// Children: `kids[first .. first + count]` (none yet for an unsplit element).
+    first: u32,
+    count: u32,
+    /// Index into the cluster arrays; NONE for an element.
+    cluster: u32,
+    /// Longest edge of an element, diagonal of a cluster's box, m.
+    size: f64,
+    centroid: Vec3,
+    /// Radius of a bounding sphere about the centroid, m.
+    radius: f64,
+    /// Area, m² (a cluster: its members').
+    area: f64,
+    /// Area projected on ±x, ±y, ±z: `Σ A max(0, ±n_k)`, m², bins 2k (+) and 2k + 1 (−).
+    proj: [f64; 6],
+    /// Largest reflectance of the members (any channel).
+    rho_max: f64,
+}
+
+impl Node {
+    fn is_cluster(&self) -> bool {
+        self.poly.is_none()
+    }
+}
+
+/// A link: `s = A_a F_ab = A_b F_ba` (m²) with the visible fraction `v` in it.
+#[derive(Clone, Copy, Debug)]
+struct Link {
+    a: u32,
+    b: u32,
+    s: f64,
+    v: f32,
+    /// Made with the cheap factor (see [`CHEAP`]).
+    cheap: bool,
+}
+
+/// A link to be made: its nodes and whether it may use the cheap factor.
+type Pending = (u32, u32, bool);
+
+/// A link whose estimated error is below this fraction of the threshold gets a cheap
+/// factor between elements (a 2 × 2-point product rule instead of the error-controlled
+/// integral); a refinement pass that finds it above recomputes it exactly.
+const CHEAP: f64 = 0.05;
+
+/// The cheap factor is used only for element pairs with `(R_p + R_q) / d` below this,
+/// where the 2 × 2-point rule is within about 1e-4 (nearer pairs get the integral).
+const CHEAP_RATIO: f64 = 0.1;
+
+/// Per-cluster data.
+#[derive(Clone, Debug)]
+struct ClusterData {
+    /// Members: `members[lo..hi]` (face ids), with area prefix sums in `member_cdf`.
+    lo: u32,
+    hi: u32,
+    /// The parent cluster's node, NONE for the root.
+    parent: u32,
+}
+
+/// Bin of direction `d` on axis k: 2k for d_k ≥ 0, 2k + 1 below.
+#[inline]
+fn bin(d: Vec3, k: usize) -> usize {
+    2 * k + (d[k] < 0.0) as usize
+}
+
+/// Projected area toward `d` from the six axis bins, m².
+#[inline]
+fn proj_toward(proj: &[f64; 6], d: Vec3) -> f64 {
+    (0..3).map(|k| d[k].abs() * proj[bin(d, k)]).sum()
+}
+
+type Bins = [Rgb; 6];
+const NO_BINS: Bins = [Rgb::ZERO; 6];
+
+/// Hierarchical radiosity on a scene.
+pub struct Hierarchical<'a> {
+    config: HierarchicalConfig,
+    bvh: &'a Bvh,
+    tri_face: &'a [u32],
+    nodes: Vec<Node>,
+    kids: Vec<u32>,
+    clusters: Vec<ClusterData>,
+    members: Vec<u32>,
+    member_cdf: Vec<f64>,
+    root: u32,
+    /// Reflectance and emitted exitance (W/m²) per face.
+    face_rho: Vec<Rgb>,
+    face_e: Vec<Rgb>,
+    links: Vec<Link>,
+    /// Radiosity per node (leaves: E + ρ H; above: area average), W/m².
+    b: Vec<Rgb>,
+    /// Irradiance gathered by an element's own links, W/m².
+    h: Vec<Rgb>,
+    /// Irradiance of leaves including their ancestors', W/m².
+    h_total: Vec<Rgb>,
+    /// Per cluster: `Σ B A_bin` over members, W per bin.
+    m: Vec<Bins>,
+    /// Per cluster: irradiance per projected m² in each bin gathered by its own links.
+    g: Vec<Bins>,
+    emitted: Rgb,
+    iteration: usize,
+    residual: f64,
+    /// A refinement pass is due after the sweeps converge.
+    refine_pending: bool,
+    /// The last refinement pass changed nothing.
+    settled: bool,
+    /// Sweep tolerance (fraction of emitted power).
+    tolerance: f64,
+    /// Refinement passes done.
+    pub passes: usize,
+}
+
+/// What a step did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StepKind {
+    /// A gather sweep with push–pull.
+    Sweep,
+    /// A refinement pass over every link.
+    Refine,
+}
+
+impl<'a> Hierarchical<'a> {
+    /// Build the face roots, the cluster tree and the initial links (refined against the
+    /// emission from the root's self-link down), and push–pull the emission. `bvh` and
+    /// `tri_face` are the scene's triangles and the face of each
+    /// ([`crate::pipeline::scene_triangles`]). `tolerance` is the sweep residual to reach
+    /// before each refinement pass (fraction of emitted power).
+    pub fn new(
+        scene: &Scene,
+        config: HierarchicalConfig,
+        bvh: &'a Bvh,
+        tri_face: &'a [u32],
+        tolerance: f64,
+    ) -> Result<Hierarchical<'a>> {
+        if !(config.threshold > 0.0 && config.threshold.is_finite()) {
+            return Err(Error::new(
+                ErrorKind::InvalidConfig,
+                format!(
+                    "hierarchical threshold {} W/m² must be positive",
+                    config.threshold
+                ),
+            ));
+        }
+        if !(config.min_size > 0.0 && config.min_size.is_finite()) {
+            return Err(Error::new(
+                ErrorKind::InvalidConfig,
+                format!(
+                    "smallest element size {} m must be positive",
+                    config.min_size
+                ),
+            ));
+        }
+        let g = scene.geometry();
+        let n = g.faces.len();
+        if n == 0 {
+            return Err(Error::new(
+                ErrorKind::InvalidConfig,
+                "the hierarchical solver needs at least one face",
+            ));
+        }
+        let face_rho: Vec<Rgb> = (0..n)
+            .map(|f| scene.face_reflectance(FaceId(f as u32)))
+            .collect();
+        let face_e: Vec<Rgb> = (0..n)
+            .map(|f| scene.face_emission(FaceId(f as u32)))
+            .collect();
+        let mut nodes = Vec::with_capacity(4 * n);
+        for f in 0..n {
+            let (p, k) = g.face_points(FaceId(f as u32));
+            nodes.push(node(&p[..k], f as u32, face_rho[f].max_channel()));
+        }
+        let mut emitted = Rgb::ZERO;
+        for f in 0..n {
+            emitted += face_e[f] * g.faces[f].area;
+        }
+        let mut hr = Hierarchical {
+            config,
+            bvh,
+            tri_face,
+            b: nodes.iter().map(|nd| face_e[nd.face as usize]).collect(),
+            h: vec![Rgb::ZERO; n],
+            h_total: vec![Rgb::ZERO; n],
+            nodes,
+            kids: Vec::new(),
+            clusters: Vec::new(),
+            members: (0..n as u32).collect(),
+            member_cdf: Vec::new(),
+            root: 0,
+            face_rho,
+            face_e,
+            links: Vec::new(),
+            m: Vec::new(),
+            g: Vec::new(),
+            emitted,
+            iteration: 0,
+            residual: f64::INFINITY,
+            refine_pending: false,
+            settled: false,
+            tolerance,
+            passes: 0,
+        };
+        hr.root = if n == 1 {
+            0
+        } else if n <= FLAT_FACES {
+            let kids: Vec<u32> = (0..n as u32).collect();
+            hr.add_cluster(&kids, 0, n as u32)
+        } else {
+            let mut order: Vec<u32> = (0..n as u32).collect();
+            let root = hr.build_clusters(&mut order, 0);
+            hr.members = order;
+            root
+        };
+        // Area prefix sums over the members, for sampling points in clusters.
+        let mut acc = 0.0;
+        hr.member_cdf = hr
+            .members
+            .iter()
+            .map(|&f| {
+                acc += hr.nodes[f as usize].area;
+                acc
+            })
+            .collect();
+        // Parents of clusters.
+        for c in 0..hr.nodes.len() {
+            let nd = &hr.nodes[c];
+            if nd.is_cluster() {
+                for k in nd.first..nd.first + nd.count {
+                    let kid = hr.kids[k as usize] as usize;
+                    if let Some(ci) = Some(hr.nodes[kid].cluster).filter(|&x| x != NONE) {
+                        hr.clusters[ci as usize].parent = c as u32;
+                    }
+                }
+            }
+        }
+        hr.m = vec![NO_BINS; hr.clusters.len()];
+        hr.g = vec![NO_BINS; hr.clusters.len()];
+        hr.pull();
+        let mut pending = Vec::new();
+        hr.refine_self(hr.root, &mut pending);
+        hr.links = hr.make_links(&pending);
+        hr.push_pull();
+        Ok(hr)
+    }
+
+    /// A cluster node over `kids` whose members are `members[lo..hi]`.
+    fn add_cluster(&mut self, kids: &[u32], lo: u32, hi: u32) -> u32 {
+        let mut area = 0.0;
+        let mut proj = [0.0; 6];
+        let mut rho_max: f64 = 0.0;
+        let mut c = Vec3::ZERO;
+        for &k in kids {
+            let nd = &self.nodes[k as usize];
+            area += nd.area;
+            for (b, p) in proj.iter_mut().zip(nd.proj) {
+                *b += p;
+            }
+            rho_max = rho_max.max(nd.rho_max);
+            c += nd.centroid * nd.area;
+        }
+        let centroid = if area > 0.0 {
+            c / area
+        } else {
+            self.nodes[kids[0] as usize].centroid
+        };
+        let radius = kids
+            .iter()
+            .map(|&k| {
+                let nd = &self.nodes[k as usize];
+                (nd.centroid - centroid).length() + nd.radius
+            })
+            .fold(0.0, f64::max);
+        let first = self.kids.len() as u32;
+        self.kids.extend_from_slice(kids);
+        let id = self.nodes.len() as u32;
+        self.clusters.push(ClusterData {
+            lo,
+            hi,
+            parent: NONE,
+        });
+        self.nodes.push(Node {
+            poly: None,
+            face: NONE,
+            first,
+            count: kids.len() as u32,
+            cluster: self.clusters.len() as u32 - 1,
+            size: 2.0 * radius,
+            centroid,
+            radius,
+            area,
+            proj,
+            rho_max,
+        });
+        self.b.push(Rgb::ZERO);
+        self.h.push(Rgb::ZERO);
+        self.h_total.push(Rgb::ZERO);
+        id
+    }
+
+    /// The cluster tree over `order` (face ids, reordered in place so that every cluster's
+    /// members are contiguous), `offset` its position in the full order.
+    fn build_clusters(&mut self, order: &mut [u32], offset: u32) -> u32 {
+        if order.len() == 1 {
+            return order[0];
+        }
+        let hi = offset + order.len() as u32;
+        if order.len() <= CLUSTER_LEAF {
+            let kids = order.to_vec();
+            return self.add_cluster(&kids, offset, hi);
+        }
+        let mut lo_c = Vec3::splat(f64::INFINITY);
+        let mut hi_c = Vec3::splat(f64::NEG_INFINITY);
+        for &f in order.iter() {
+            let c = self.nodes[f as usize].centroid;
+            lo_c = lo_c.min(c);
+            hi_c = hi_c.max(c);
+        }
+        let ext = hi_c - lo_c;
+        let axis = if ext.x >= ext.y && ext.x >= ext.z {
+            0
+        } else if ext.y >= ext.z {
+            1
+        } else {
+            2
+        };
+        let mid = order.len() / 2;
+        let nodes = &self.nodes;
+        order.select_nth_unstable_by(mid, |&a, &b| {
+            nodes[a as usize].centroid[axis]
+                .total_cmp(&nodes[b as usize].centroid[axis])
+                .then(a.cmp(&b))
+        });
+        let (left, right) = order.split_at_mut(mid);
+        let l = self.build_clusters(left, offset);
+        let r = self.build_clusters(right, offset + mid as u32);
+        self.add_cluster(&[l, r], offset, hi)
+    }
+
+    /// Number of nodes: elements at all levels and clusters.
+    pub fn elements(&self) -> usize {
+        self.nodes.len()
+    }
+    /// Number of clusters.
+    pub fn clusters(&self) -> usize {
+        self.clusters.len()
+    }
+    /// Number of leaf elements.
+    pub fn leaves(&self) -> usize {
+        self.nodes
+            .iter()
+            .filter(|n| !n.is_cluster() && n.count == 0)
+            .count()
+    }
+    /// Number of links.
+    pub fn links(&self) -> usize {
+        self.links.len()
+    }
+    /// Bytes held by nodes, links and radiosity arrays.
+    pub fn memory_bytes(&self) -> usize {
+        use std::mem::size_of;
+        self.nodes.capacity() * size_of::<Node>()
+            + self.kids.capacity() * 4
+            + self.links.capacity() * size_of::<Link>()
+            + (self.b.capacity() + self.h.capacity() + self.h_total.capacity()) * size_of::<Rgb>()
+            + (self.m.capacity() + self.g.capacity()) * size_of::<Bins>()
+            + self.clusters.capacity() * size_of::<ClusterData>()
+            + self.members.capacity() * 4
+            + self.member_cdf.capacity() * 8
+    }
+    /// True when the last refinement pass changed nothing and the sweeps have converged.
+    pub fn converged(&self) -> bool {
+        self.settled && self.residual <= self.tolerance
+    }
+
+    /// One sweep, or one refinement pass once the sweeps have converged.
+    pub fn step(&mut self) -> (StepKind, Progress) {
+        if self.refine_pending && self.residual <= self.tolerance {
+            self.refine_pending = false;
+            let changed = self.refine_all();
+            self.passes += 1;
+            self.settled = !changed;
+            if changed {
+                self.residual = f64::INFINITY;
+            }
+            return (
+                StepKind::Refine,
+                Progress {
+                    iteration: self.iteration,
+                    residual: self.residual.min(1.0),
+                },
+            );
+        }
+        self.sweep();
+        self.iteration += 1;
+        if self.residual <= self.tolerance && !self.settled {
+            self.refine_pending = true;
+        }
+        (
+            StepKind::Sweep,
+            Progress {
+                iteration: self.iteration,
+                residual: self.residual,
+            },
+        )
+    }
+
+    /// Split an element into four (once).
+    fn split(&mut self, i: u32) {
+        let nd = &self.nodes[i as usize];
+        if nd.count != 0 {
+            return;
+        }
+        let Some(poly) = nd.poly.clone() else {
+            return;
+        };
+        let face = nd.face;
+        let rho_max = nd.rho_max;
+        let p = poly.points();
+        let kids: Vec<Vec<Vec3>> = if p.len() == 3 {
+            let (ab, bc, ca) = (
+                (p[0] + p[1]) * 0.5,
+                (p[1] + p[2]) * 0.5,
+                (p[2] + p[0]) * 0.5,
+            );
+            vec![
+                vec![p[0], ab, ca],
+                vec![ab, p[1], bc],
+                vec![ca, bc, p[2]],
+                vec![ab, bc, ca],
+            ]
+        } else {
+            let m01 = (p[0] + p[1]) * 0.5;
+            let m12 = (p[1] + p[2]) * 0.5;
+            let m23 = (p[2] + p[3]) * 0.5;
+            let m30 = (p[3] + p[0]) * 0.5;
+            let c = (p[0] + p[1] + p[2] + p[3]) * 0.25;
+            vec![
+                vec![p[0], m01, c, m30],
+                vec![m01, p[1], m12, c],
+                vec![c, m12, p[2], m23],
+                vec![m30, c, m23, p[3]],
+            ]
+        };
+        let first = self.kids.len() as u32;
+        let parent_b = self.b[i as usize];
+        for k in kids {
+            let id = self.nodes.len() as u32;
+            self.nodes.push(node(&k, face, rho_max));
+            self.kids.push(id);
+            self.b.push(parent_b);
+            self.h.push(Rgb::ZERO);
+            self.h_total.push(Rgb::ZERO);
+        }
+        let nd = &mut self.nodes[i as usize];
+        nd.first = first;
+        nd.count = 4;
+    }
+
+    fn splittable(&self, i: u32) -> bool {
+        let nd = &self.nodes[i as usize];
+        nd.is_cluster() || nd.size > self.config.min_size * 1.000_000_1
+    }
+
+    /// An upper bound of a node's projected area toward any direction within the cone of
+    /// half-angle asin(`sin_a`) about `d` (unit), m²: an element's area times the largest
+    /// cosine in the cone; a cluster's axis-bin estimate toward `d` plus `sin_a` times
+    /// its area (members can face any way), at most its area.
+    fn proj_bound(&self, i: u32, d: Vec3, sin_a: f64) -> f64 {
+        let nd = &self.nodes[i as usize];
+        match &nd.poly {
+            Some(p) => {
+                let c = p.normal.dot(d).clamp(-1.0, 1.0);
+                let s = (1.0 - c * c).max(0.0).sqrt();
+                let ca = (1.0 - sin_a * sin_a).max(0.0).sqrt();
+                // cos(θ − α) = cos θ cos α + sin θ sin α, and 1 once α ≥ θ.
+                let best = if c >= ca { 1.0 } else { c * ca + s * sin_a };
+                p.area * best.max(0.0)
+            }
+            None => (proj_toward(&nd.proj, d) + sin_a * nd.area).min(nd.area),
+        }
+    }
+
+    /// Estimated `S_pq = A_p F_pq` (m²) for the oracle: point-to-disk between elements,
+    /// the projected-area formula with a cluster; never more than the smaller area.
+    fn estimate(&self, p: u32, q: u32) -> f64 {
+        let (a, b) = (&self.nodes[p as usize], &self.nodes[q as usize]);
+
+        let d = b.centroid - a.centroid;
+        let d2 = d.length_squared();
+        if d2 == 0.0 {
+            return a.area.min(b.area);
+        }
+        let dn = d / d2.sqrt();
+        let s = match (&a.poly, &b.poly) {
+            (Some(pa), Some(pb)) => {
+                let cp = pa.normal.dot(dn).max(0.0);
+                let cq = (-pb.normal.dot(dn)).max(0.0);
+                // Large neighbours at grazing angles: the centroid cosines can be 0 though
+                // the pair exchanges energy; use the size to keep the estimate from
+                // vanishing.
+                // So can one partly behind the other's plane (its centroid may be behind
+                // though part of it is not).
+                let (cp, cq) = if d2.sqrt() < 2.0 * (pa.radius + pb.radius)
+                    || straddles(pa, pb)
+                    || straddles(pb, pa)
+                {
+                    (cp.max(0.5), cq.max(0.5))
+                } else {
+                    (cp, cq)
+                };
+                pa.area * pb.area * cp * cq / (PI * d2 + pb.area)
+            }
+            _ => {
+                // A bound: the nodes' projected areas toward any point of the other's
+                // bounding sphere, over the gap between the spheres.
+                let dist = d2.sqrt();
+                let gap = dist - a.radius - b.radius;
+                if gap <= 0.0 {
+                    // Overlapping bounds: any orientation is possible.
+                    a.area.min(b.area)
+                } else {
+                    let pa = self.proj_bound(p, dn, (b.radius / dist).min(1.0));
+                    let pb = self.proj_bound(q, -dn, (a.radius / dist).min(1.0));
+                    pa * pb / (PI * gap * gap)
+                }
+            }
+        };
+        s.min(a.area.min(b.area))
+    }
+
+    /// How much the kernel can vary over a pair: `min(1, (R_p + R_q) / d)`.
+    fn variation(&self, p: u32, q: u32) -> f64 {
+        let (a, b) = (&self.nodes[p as usize], &self.nodes[q as usize]);
+        if a.is_cluster() || b.is_cluster() {
+            // A cluster spreads what it receives over its members by their projected
+            // areas alone, blind to where each member is and what shades it: an error
+            // that falls off slowly with distance, so clusters are held to the square
+            // root of the variation (their links, unlike elements', are refined sooner).
+            let d = (b.centroid - a.centroid).length();
+            return if d > 0.0 {
+                ((a.radius + b.radius) / d).min(1.0).sqrt()
+            } else {
+                1.0
+            };
+        }
+        let d = (b.centroid - a.centroid).length();
+        if d > 0.0 {
+            ((a.radius + b.radius) / d).min(1.0)
+        } else {
+            1.0
+        }
+    }
+
+    /// The oracle (BF refinement): estimated error of a link carrying `s = A_p F_pq` (m²)
+    /// in the radiosity it gives its receiver, `ρ_p B_q F_pq` (W/m², the larger of the two
+    /// directions), times the square of the kernel's variation over the pair. Between
+    /// elements S is exact for the pair, so a coarse link gets the power right and only
+    /// its spread over the receiver wrong; the squared variation gave the same
+    /// per-surface accuracy on the Cornell box as the plain one with 20–45 % fewer links.
+    /// A radiosity (not power) error holds small objects to the same relative accuracy as
+    /// large ones.
+    fn link_error(&self, p: u32, q: u32, s: f64, variation: f64) -> f64 {
+        let (np, nq) = (&self.nodes[p as usize], &self.nodes[q as usize]);
+        let to_p = np.rho_max * self.b[q as usize].max_channel() * s / np.area;
+        let to_q = nq.rho_max * self.b[p as usize].max_channel() * s / nq.area;
+        to_p.max(to_q) * variation * variation
+    }
+
+    /// The self-interaction of a cluster: every pair of its children, and each child
+    /// cluster's own.
+    fn refine_self(&mut self, c: u32, out: &mut Vec<Pending>) {
+        let nd = &self.nodes[c as usize];
+        if !nd.is_cluster() {
+            return; // a planar element does not see itself
+        }
+        let kids: Vec<u32> = self.kids[nd.first as usize..(nd.first + nd.count) as usize].to_vec();
+        for a in 0..kids.len() {
+            for b in a + 1..kids.len() {
+                self.refine_pair(kids[a], kids[b], out);
+            }
+        }
+        for &k in &kids {
+            self.refine_self(k, out);
+        }
+    }
+
+    /// Link p and q (pending its factor), or refine: split the larger and recurse.
+    fn refine_pair(&mut self, p: u32, q: u32, out: &mut Vec<Pending>) {
+        if let (Some(pp), Some(qq)) = (&self.nodes[p as usize].poly, &self.nodes[q as usize].poly) {
+            // Facing away or coplanar: nothing to link.
+            if !faces(pp, qq) {
+                return;
+            }
+        }
+        let (np, nq) = (&self.nodes[p as usize], &self.nodes[q as usize]);
+        if np.is_cluster() || nq.is_cluster() {
+            // Overlapping bounds: the Monte Carlo factor of a cluster link would have no
+            // bound on its variance (points may be arbitrarily close). Always refined,
+            // down to elements or to separated nodes.
+            let gap = (nq.centroid - np.centroid).length() - np.radius - nq.radius;
+            if gap <= 0.0 && self.split_link(p, q, out) {
+                return;
+            }
+        }
+        let s = self.estimate(p, q);
+        if s <= 0.0 {
+            return;
+        }
+        let err = self.link_error(p, q, s, self.variation(p, q));
+        if err > self.config.threshold && self.split_link(p, q, out) {
+            return;
+        }
+        out.push((p, q, err < CHEAP * self.config.threshold));
+    }
+
+    /// Split the larger splittable node of a pair and refine its children against the
+    /// other; false if neither can be split.
+    fn split_link(&mut self, p: u32, q: u32, out: &mut Vec<Pending>) -> bool {
+        let (big, small) = if self.nodes[p as usize].radius >= self.nodes[q as usize].radius {
+            (p, q)
+        } else {
+            (q, p)
+        };
+        let (split, other) = if self.splittable(big) {
+            (big, small)
+        } else if self.splittable(small) {
+            (small, big)
+        } else {
+            return false;
+        };
+        self.split(split);
+        let nd = &self.nodes[split as usize];
+        let (first, count) = (nd.first, nd.count);
+        for k in first..first + count {
+            let c = self.kids[k as usize];
+            self.refine_pair(c, other, out);
+        }
+        true
+    }
+
+    /// The factors of pending links (in parallel, in order); links that carry nothing
+    /// are dropped.
+    fn make_links(&self, pending: &[Pending]) -> Vec<Link> {
+        let one = |&(a, b, cheap): &Pending| {
+            let (s, v) = self.link_factor(a, b, cheap);
+            Link {
+                a,
+                b,
+                s,
+                v: v as f32,
+                cheap,
+            }
+        };
+        #[cfg(feature = "parallel")]
+        let all: Vec<Link> = {
+            use rayon::prelude::*;
+            pending.par_iter().with_min_len(64).map(one).collect()
+        };
+        #[cfg(not(feature = "parallel"))]
+        let all: Vec<Link> = pending.iter().map(one).collect();
+        all.into_iter().filter(|l| l.s > 0.0).collect()
+    }
+
+    /// `A_p F_pq × V` for a link (m²), and V. `cheap`: the link carries far less than the
+    /// threshold, so between elements far apart a 2 × 2-point product rule stands in for
+    /// the error-controlled integral (unless one is partly behind the other).
+    fn link_factor(&self, p: u32, q: u32, cheap: bool) -> (f64, f64) {
+        let (np, nq) = (&self.nodes[p as usize], &self.nodes[q as usize]);
+        let key = mix64(((p as u64) << 32) | q as u64);
+        if let (Some(pp), Some(qq)) = (&np.poly, &nq.poly) {
+            let far = pp.radius + qq.radius < CHEAP_RATIO * (qq.centroid - pp.centroid).length();
+            let value = if cheap && far && !straddles(pp, qq) && !straddles(qq, pp) {
+                pair::area_rule(pp, qq, 2).min(pp.area.min(qq.area))
+            } else {
+                pair::unoccluded_with(pp, qq, self.config.tolerance, self.config.tolerance)
+                    .0
+                    .value
+            };
+            if value <= 0.0 {
+                return (0.0, 0.0);
+            }
+            let vis = Visibility {
+                bvh: self.bvh,
+                tri_face: self.tri_face,
+                polys: &[],
+                options: self.config.visibility,
+                seed: self.config.seed,
+            };
+            let (v, _, _) = vis.between(pp, np.face as usize, qq, nq.face as usize, key);
+            return (value * v, v);
+        }
+        self.cluster_factor(p, q, key)
+    }
+
+    /// A random point of a node: (point, normal, face), uniform in area.
+    fn sample(&self, i: u32, rng: &mut SplitMix64) -> (Vec3, Vec3, u32) {
+        let nd = &self.nodes[i as usize];
+        let (poly, face) = match &nd.poly {
+            Some(p) => (p, nd.face),
+            None => {
+                let c = &self.clusters[nd.cluster as usize];
+                let (lo, hi) = (c.lo as usize, c.hi as usize);
+                let base = if lo > 0 { self.member_cdf[lo - 1] } else { 0.0 };
+                let t = base + rng.next_f64() * (self.member_cdf[hi - 1] - base);
+                let k = lo
+                    + self.member_cdf[lo..hi]
+                        .partition_point(|&x| x < t)
+                        .min(hi - lo - 1);
+                let f = self.members[k];
+                (self.nodes[f as usize].poly.as_ref().unwrap(), f)
+            }
+        };
+        let (u, v) = (rng.next_f64(), rng.next_f64());
+        let x = if poly.len == 3 {
+            // Uniform on the triangle.
+            let su = u.sqrt();
+            let p = poly.points();
+            p[0] * (1.0 - su) + p[1] * (su * (1.0 - v)) + p[2] * (su * v)
+        } else {
+            poly.map(u, v).0
+        };
+        (x, poly.normal, face)
+    }
+
+    /// `S = A_p F_pq` (m²) between two nodes, at least one a cluster, by Monte Carlo:
+    /// `A_p A_q` times the mean over `cluster_rays` pairs of member points (uniform in
+    /// area) of `cos θ_x cos θ_y V / (π r²)`, which counts each member's orientation and
+    /// what blocks it (the cluster's own members included) without bias; and the
+    /// kernel-weighted visible fraction V. Such links join nodes with separated bounding
+    /// spheres only (see [`Hierarchical::refine_pair`]), so every point pair is at least
+    /// the gap apart and the estimate's variance is bounded.
+    fn cluster_factor(&self, p: u32, q: u32, key: u64) -> (f64, f64) {
+        let (np, nq) = (&self.nodes[p as usize], &self.nodes[q as usize]);
+        let mut rng = SplitMix64(mix64(self.config.seed ^ key));
+        let n = self.config.cluster_rays.max(1);
+        let (mut sw, mut swv, mut sum) = (0.0, 0.0, 0.0);
+        for _ in 0..n {
+            let (x, nx, fx) = self.sample(p, &mut rng);
+            let (y, ny, fy) = self.sample(q, &mut rng);
+            let r = y - x;
+            let r2 = r.length_squared();
+            let (cx, cy) = (nx.dot(r), -ny.dot(r));
+            if !(cx > 0.0 && cy > 0.0 && r2 > 0.0) {
+                continue;
+            }
+            // cos θ_x cos θ_y / r² with unit vectors: (n·r)(−n·r) / r⁴.
+            let w = cx * cy / (r2 * r2);
+            sw += w;
+            let skip = |t: u32| {
+                let f = self.tri_face[t as usize];
+                f == fx || f == fy
+            };
+            if !self.bvh.occluded(&Ray::new(x, r), 1e-9, 1.0 - 1e-9, skip) {
+                swv += w;
+                sum += w;
+            }
+        }
+        if !(sw > 0.0) {
+            return (0.0, 0.0);
+        }
+        let s = (np.area * nq.area * sum / (PI * n as f64)).min(np.area.min(nq.area));
+        (s, swv / sw)
+    }
+
+    /// Re-test every link with the current radiosity; true if any was refined.
+    fn refine_all(&mut self) -> bool {
+        let old = std::mem::take(&mut self.links);
+        let mut kept = Vec::with_capacity(old.len());
+        let mut pending = Vec::new();
+        let mut changed = false;
+        for l in old {
+            // A partly hidden pair has a shadow edge across it: full variation.
+            let variation = if l.v > 0.0 && l.v < 1.0 {
+                1.0
+            } else {
+                self.variation(l.a, l.b)
+            };
+            let err = self.link_error(l.a, l.b, l.s, variation);
+            if err > self.config.threshold && self.split_link(l.a, l.b, &mut pending) {
+                changed = true;
+            } else if l.cheap && err >= CHEAP * self.config.threshold {
+                // It matters now: the exact factor.
+                pending.push((l.a, l.b, false));
+                changed = true;
+            } else {
+                kept.push(l);
+            }
+        }
+        let new = self.make_links(&pending);
+        kept.extend(new);
+        self.links = kept;
+        if changed {
+            self.push_pull();
+        }
+        changed
+    }
+
+    /// Effective radiosity a node sends toward `d` (unit), W/m².
+    #[inline]
+    fn sends(&self, i: u32, d: Vec3, b: &[Rgb], m: &[Bins]) -> Rgb {
+        let nd = &self.nodes[i as usize];
+        if nd.cluster == NONE {
+            return b[i as usize];
+        }
+        let p = proj_toward(&nd.proj, d);
+        if p <= 0.0 {
+            return Rgb::ZERO;
+        }
+        let mc = &m[nd.cluster as usize];
+        let mut out = Rgb::ZERO;
+        for k in 0..3 {
+            out += mc[bin(d, k)] * d[k].abs();
+        }
+        out * (1.0 / p)
+    }
+
+    /// Deliver power `phi` (W) arriving from direction `d` (unit, toward the source).
+    #[inline]
+    fn deliver(&self, i: u32, d: Vec3, phi: Rgb, h: &mut [Rgb], g: &mut [Bins]) {
+        let nd = &self.nodes[i as usize];
+        if nd.cluster == NONE {
+            h[i as usize] += phi * (1.0 / nd.area);
+            return;
+        }
+        let p = proj_toward(&nd.proj, d);
+        if p <= 0.0 {
+            return;
+        }
+        let gc = &mut g[nd.cluster as usize];
+        for k in 0..3 {
+            gc[bin(d, k)] += phi * (d[k].abs() / p);
+        }
+    }
+
+    /// Every link carries `b` (elements) and `m` (clusters) both ways: the irradiance
+    /// gathered by each element's own links and each cluster's bins.
+    fn gather(&self, b: &[Rgb], m: &[Bins]) -> (Vec<Rgb>, Vec<Bins>) {
+        let mut h = vec![Rgb::ZERO; self.nodes.len()];
+        let mut g = vec![NO_BINS; self.clusters.len()];
+        for l in &self.links {
+            let (na, nb) = (&self.nodes[l.a as usize], &self.nodes[l.b as usize]);
+            if na.cluster == NONE && nb.cluster == NONE {
+                h[l.a as usize] += b[l.b as usize] * (l.s / na.area);
+                h[l.b as usize] += b[l.a as usize] * (l.s / nb.area);
+                continue;
+            }
+            let d = (nb.centroid - na.centroid).normalize_or_zero();
+            let to_a = self.sends(l.b, -d, b, m) * l.s;
+            let to_b = self.sends(l.a, d, b, m) * l.s;
+            self.deliver(l.a, d, to_a, &mut h, &mut g);
+            self.deliver(l.b, -d, to_b, &mut h, &mut g);
+        }
+        (h, g)
+    }
+
+    /// Push the gathered irradiance down to the leaves: clusters' bins to their members
+    /// and the faces, elements' irradiance to their children. Returns each leaf's total
+    /// (other entries: the irradiance arriving at that node from above, W/m²).
+    fn push(&self, h: &[Rgb], g: &[Bins]) -> Vec<Rgb> {
+        let mut total = vec![Rgb::ZERO; self.nodes.len()];
+        let mut g_total = vec![NO_BINS; self.clusters.len()];
+        // Clusters top-down: a cluster's node comes after its children's, so in reverse.
+        let faces = self.face_e.len();
+        for i in (faces..self.nodes.len()).rev() {
+            let nd = &self.nodes[i];
+            if nd.cluster == NONE {
+                continue;
+            }
+            let c = nd.cluster as usize;
+            let mut gt = g[c];
+            let parent = self.clusters[c].parent;
+            if parent != NONE {
+                let pc = self.nodes[parent as usize].cluster as usize;
+                for k in 0..6 {
+                    gt[k] += g_total[pc][k];
+                }
+            }
+            g_total[c] = gt;
+            for k in nd.first..nd.first + nd.count {
+                let kid = self.kids[k as usize];
+                let kn = &self.nodes[kid as usize];
+                if kn.cluster == NONE {
+                    let mut phi = Rgb::ZERO;
+                    for (bn, gb) in gt.iter().enumerate() {
+                        phi += *gb * kn.proj[bn];
+                    }
+                    total[kid as usize] = phi * (1.0 / kn.area);
+                }
+            }
+        }
+        // Elements top-down from each face root.
+        let mut stack: Vec<(u32, Rgb)> =
+            (0..faces as u32).map(|f| (f, total[f as usize])).collect();
+        while let Some((i, above)) = stack.pop() {
+            let nd = &self.nodes[i as usize];
+            let here = above + h[i as usize];
+            total[i as usize] = here;
+            for k in nd.first..nd.first + nd.count {
+                stack.push((self.kids[k as usize], here));
+            }
+        }
+        total
+    }
+
+    /// Radiosity up from the leaves (`B = E + ρ H` there, area averages above) and the
+    /// clusters' bins.
+    fn pull(&mut self) {
+        let faces = self.face_e.len();
+        for f in 0..faces as u32 {
+            self.pull_element(f);
+        }
+        for i in faces..self.nodes.len() {
+            let nd = &self.nodes[i];
+            if nd.cluster == NONE {
+                continue;
+            }
+            let mut mc = NO_BINS;
+            let mut sum = Rgb::ZERO;
+            for k in nd.first..nd.first + nd.count {
+                let kid = self.kids[k as usize] as usize;
+                let kn = &self.nodes[kid];
+                if kn.cluster == NONE {
+                    for (bn, mb) in mc.iter_mut().enumerate() {
+                        *mb += self.b[kid] * kn.proj[bn];
+                    }
+                } else {
+                    for (bn, mb) in mc.iter_mut().enumerate() {
+                        *mb += self.m[kn.cluster as usize][bn];
+                    }
+                }
+                sum += self.b[kid] * kn.area;
+            }
+            let c = nd.cluster as usize;
+            self.m[c] = mc;
+            self.b[i] = if nd.area > 0.0 {
+                sum * (1.0 / nd.area)
+            } else {
+                Rgb::ZERO
+            };
+        }
+    }
+
+    fn pull_element(&mut self, i: u32) -> Rgb {
+        let i = i as usize;
+        let nd = &self.nodes[i];
+        let b = if nd.count == 0 {
+            let f = nd.face as usize;
+            self.face_e[f] + self.face_rho[f].mul_rgb(self.h_total[i])
+        } else {
+            let (first, count, area) = (nd.first, nd.count, nd.area);
+            let mut sum = Rgb::ZERO;
+            for k in first..first + count {
+                let c = self.kids[k as usize];
+                let bc = self.pull_element(c);
+                sum += bc * self.nodes[c as usize].area;
+            }
+            sum * (1.0 / area)
+        };
+        self.b[i] = b;
+        b
+    }
+
+    fn push_pull(&mut self) {
+        let total = self.push(&self.h, &self.g);
+        self.h_total = total;
+        self.pull();
+    }
+
+    /// Gather over the links, then push–pull; the residual is the change of the leaves'
+    /// radiosity, `Σ A |ΔB| / Σ A E`.
+    fn sweep(&mut self) {
+        let (h, g) = self.gather(&self.b, &self.m);
+        self.h = h;
+        self.g = g;
+        let before: Vec<Rgb> = self.b.clone();
+        self.push_pull();
+        let mut change = Rgb::ZERO;
+        for (i, nd) in self.nodes.iter().enumerate() {
+            if nd.cluster == NONE && nd.count == 0 {
+                change += (self.b[i] - before[i]).abs() * nd.area;
+            }
+        }
+        self.residual = (0..3)
+            .map(|c| {
+                if self.emitted.0[c] > 0.0 {
+                    change.0[c] / self.emitted.0[c]
+                } else {
+                    0.0
+                }
+            })
+            .fold(0.0, f64::max);
+    }
+
+    /// `Σ_j F_ij` of every leaf over its own and its ancestors' links (other entries:
+    /// meaningless): the irradiance a unit radiosity everywhere would give.
+    pub fn row_sums(&self) -> Vec<f64> {
+        let ones = vec![Rgb::ONE; self.nodes.len()];
+        let m: Vec<Bins> = self
+            .nodes
+            .iter()
+            .filter(|n| n.cluster != NONE)
+            .map(|n| n.proj.map(|p| Rgb::ONE * p))
+            .collect();
+        // `m` above is in node order of clusters, which is cluster index order.
+        let (h, g) = self.gather(&ones, &m);
+        self.push(&h, &g).into_iter().map(|r| r.0[0]).collect()
+    }
+
+    /// The leaf containing a point of face `f` (m): its radiosity and irradiance (W/m²)
+    /// and its row sum (`rs` from [`Hierarchical::row_sums`]).
+    pub fn at(&self, f: FaceId, x: Vec3, rs: &[f64]) -> (Rgb, Rgb, f64) {
+        let mut i = f.0;
+        loop {
+            let nd = &self.nodes[i as usize];
+            if nd.count == 0 {
+                return (self.b[i as usize], self.h_total[i as usize], rs[i as usize]);
+            }
+            // The child whose polygon contains x best (largest smallest edge distance).
+            let mut best = self.kids[nd.first as usize];
+            let mut best_d = f64::NEG_INFINITY;
+            for k in nd.first..nd.first + nd.count {
+                let c = self.kids[k as usize];
+                let d = inside(self.nodes[c as usize].poly.as_ref().unwrap(), x);
+                if d > best_d {
+                    best_d = d;
+                    best = c;
+                }
+            }
+            i = best;
+        }
+    }
+
+    /// Where the emitted power went, over the leaves: absorbed `Σ A (1 − ρ) H`, escaped
+    /// `Σ A B (1 − Σ_j F_ij)`, W per channel.
+    pub fn energy_balance(&self) -> crate::solve::EnergyBalance {
+        let rs = self.row_sums();
+        let mut absorbed = Rgb::ZERO;
+        let mut escaped = Rgb::ZERO;
+        for (i, nd) in self.nodes.iter().enumerate() {
+            if nd.cluster != NONE || nd.count != 0 {
+                continue;
+            }
+            let rho = self.face_rho[nd.face as usize];
+            absorbed += (Rgb::ONE - rho).mul_rgb(self.h_total[i]) * nd.area;
+            escaped += self.b[i] * (nd.area * (1.0 - rs[i]));
+        }
+        let emitted = self.emitted;
+        let relative_error = (0..3)
+            .map(|c| {
+                if emitted.0[c] > 0.0 {
+                    (emitted.0[c] - absorbed.0[c] - escaped.0[c]).abs() / emitted.0[c]
+                } else {
+                    0.0
+                }
+            })
+            .fold(0.0, f64::max);
+        crate::solve::EnergyBalance {
+            emitted,
+            absorbed,
+            escaped,
+            relative_error,
+        }
+    }
+
+    /// Radiosity of every leaf with its face and area (W/m², m²), for per-surface powers.
+    pub fn leaf_values(&self) -> Vec<(FaceId, f64, Rgb)> {
+        self.nodes
+            .iter()
+            .enumerate()
+            .filter(|(_, n)| n.cluster == NONE && n.count == 0)
+            .map(|(i, n)| (FaceId(n.face), n.area, self.b[i]))
+            .collect()
+    }
+}
+
+/// How deep inside a convex polygon a point is: the smallest signed distance to its edges
+/// in the polygon's plane (negative outside).
+fn inside(p: &Poly, x: Vec3) -> f64 {
+    let pts = p.points();
+    let mut m = f64::INFINITY;
+    for k in 0..pts.len() {
+        let a = pts[k];
+        let b = pts[(k + 1) % pts.len()];
+        let e = b - a;
+        let inward = p.normal.cross(e).normalize_or_zero();
+        m = m.min((x - a).dot(inward));
+    }
+    m
+}
+
+fn node(points: &[Vec3], face: u32, rho_max: f64) -> Node {
+    let poly = Poly::new(points);
+    let size = (0..points.len())
+        .map(|k| (points[(k + 1) % points.len()] - points[k]).length())
+        .fold(0.0, f64::max);
+    let mut proj = [0.0; 6];
+    for k in 0..3 {
+        proj[2 * k] = poly.area * poly.normal[k].max(0.0);
+        proj[2 * k + 1] = poly.area * (-poly.normal[k]).max(0.0);
+    }
+    Node {
+        centroid: poly.centroid,
+        radius: poly.radius,
+        area: poly.area,
+        poly: Some(poly),
+        face,
+        first: 0,
+        count: 0,
+        cluster: NONE,
+        size,
+        proj,
+        rho_max,
+    }
+}
+
+/// Whether `q` has points strictly on both sides of `p`'s plane.
+fn straddles(p: &Poly, q: &Poly) -> bool {
+    let eps = 1e-12 * p.scale.max(q.scale).max(f64::MIN_POSITIVE);
+    let (mut front, mut behind) = (false, false);
+    for v in q.points() {
+        let d = (*v - p.centroid).dot(p.normal);
+        front |= d > eps;
+        behind |= d < -eps;
+    }
+    front && behind
+}
+
+/// Whether two polygons can exchange energy: each has a point strictly in front of the
+/// other's plane.
+fn faces(p: &Poly, q: &Poly) -> bool {
+    let eps = 1e-12 * p.scale.max(q.scale).max(f64::MIN_POSITIVE);
+    let front = |a: &Poly, b: &Poly| {
+        b.points()
+            .iter()
+            .any(|v| (*v - a.centroid).dot(a.normal) > eps)
+    };
+    front(p, q) && front(q, p)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// In a closed unit box of 8 × 8 faces per wall (beyond the flat limit, so clustered)
+    /// the links cover every pair of faces once: their factors add up to
+    /// `Σ_pairs A_i F_ij = Σ_i A_i / 2 = 3 m²`; and the Monte Carlo factors of the links
+    /// with a cluster add up to the exact factors of their members' pairs.
+    #[test]
+    fn links_cover_every_pair_once_and_cluster_factors_are_unbiased() {
+        use crate::scene::presets::subdivided_box_desc;
+        let scene = Scene::build_geometry(&subdivided_box_desc(8)).unwrap();
+        let n = scene.geometry().faces.len();
+        assert!(n > FLAT_FACES);
+        let (tris, tf) = crate::pipeline::scene_triangles(&scene);
+        let bvh = Bvh::build(&tris);
+        let mut c = HierarchicalConfig::for_scene(&scene, 1.0);
+        c.threshold = 1.0; // nothing emits: no refinement by radiosity, only by geometry
+        let hr = Hierarchical::new(&scene, c, &bvh, &tf, 1e-6).unwrap();
+        assert!(hr.clusters() > 0);
+        let members = |i: u32| -> Vec<u32> {
+            let nd = &hr.nodes[i as usize];
+            if nd.is_cluster() {
+                let cl = &hr.clusters[nd.cluster as usize];
+                hr.members[cl.lo as usize..cl.hi as usize].to_vec()
+            } else {
+                vec![nd.face]
+            }
+        };
+        let (mut mc, mut exact, mut cluster_links) = (0.0, 0.0, 0);
+        for l in &hr.links {
+            let (a, b) = (&hr.nodes[l.a as usize], &hr.nodes[l.b as usize]);
+            if !(a.is_cluster() || b.is_cluster()) {
+                continue;
+            }
+            for fa in members(l.a) {
+                for fb in members(l.b) {
+                    let pa = hr.nodes[fa as usize].poly.as_ref().unwrap();
+                    let pb = hr.nodes[fb as usize].poly.as_ref().unwrap();
+                    if faces(pa, pb) {
+                        exact += pair::unoccluded_with(pa, pb, 1e-6, 1e-9).0.value;
+                    }
+                }
+            }
+            mc += l.s;
+            cluster_links += 1;
+        }
+        let total: f64 = hr.links.iter().map(|l| l.s).sum();
+        eprintln!(
+            "{n} faces, {} links ({cluster_links} with a cluster): Σ S = {total:.5} m², cluster links {mc:.5} vs exact {exact:.5}",
+            hr.links.len()
+        );
+        assert!(cluster_links > 100);
+        assert!(hr.links.len() < n * n / 4, "{} links", hr.links.len());
+        assert!((total / 3.0 - 1.0).abs() < 0.01, "Σ S = {total}");
+        assert!((mc / exact - 1.0).abs() < 0.01, "{mc} vs {exact}");
+    }
+}

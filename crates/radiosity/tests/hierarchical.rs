@@ -1,0 +1,354 @@
+//! Hierarchical radiosity (issue 5): the Cornell box against a converged uniform solution
+//! per surface, energy balance, the furnace, how links grow with leaves, clustering on
+//! scenes of many small faces, and determinism across thread counts.
+
+mod common;
+use common::*;
+use radiosity::formfactor::Method;
+use radiosity::geometry::MeshSettings;
+use radiosity::math::PI;
+use radiosity::pipeline::{self, Config, HierarchyStats, Outcome, Silent};
+use radiosity::scene::{cornell_box, Scene};
+use radiosity::solve::{SolverKind, StopCriteria};
+use radiosity::Rgb;
+
+fn config(mesh: MeshSettings, solver: SolverKind, threshold: Option<f64>) -> Config {
+    Config {
+        mesh,
+        form_factors: Method::RayCast {
+            samples: 16,
+            seed: 1,
+        },
+        solver,
+        stop: StopCriteria::new(1e-6, Some(100_000)).unwrap(),
+        memory_budget: 1 << 30,
+        hierarchical_threshold: threshold,
+    }
+}
+
+fn hierarchical(scene: &Scene, mesh: MeshSettings, threshold: Option<f64>) -> Outcome {
+    pipeline::solve(
+        scene,
+        &config(mesh, SolverKind::Hierarchical, threshold),
+        &Silent,
+    )
+    .unwrap()
+}
+
+fn stats(o: &Outcome) -> HierarchyStats {
+    o.hierarchy
+        .expect("the hierarchical solver reports its hierarchy")
+}
+
+/// Emitted-and-reflected power `Σ A B` per surface — per named object (floor, ceiling,
+/// walls, light, each block) — W per channel, in name order.
+fn power_per_surface(scene: &Scene, o: &Outcome) -> Vec<Rgb> {
+    let mut p: std::collections::BTreeMap<String, Rgb> = Default::default();
+    for e in 0..o.mesh.len() {
+        let name = scene.face_object_name(o.mesh.element_face[e]).to_string();
+        *p.entry(name).or_insert(Rgb::ZERO) += o.solution.radiosity[e] * o.system.area[e];
+    }
+    p.into_values().collect()
+}
+
+/// Largest relative difference per surface and channel.
+fn worst_relative(a: &[Rgb], b: &[Rgb]) -> f64 {
+    let mut w: f64 = 0.0;
+    for (x, y) in a.iter().zip(b) {
+        for c in 0..3 {
+            if y.0[c] > 0.0 {
+                w = w.max((x.0[c] / y.0[c] - 1.0).abs());
+            }
+        }
+    }
+    w
+}
+
+/// Issue 5: on the Cornell box the hierarchical solution (default threshold) is within
+/// 1 % in power per surface of a converged uniform fine-mesh solution, and its energy
+/// balance holds to 1e-3.
+#[test]
+fn cornell_box_power_per_surface_matches_the_uniform_solution() {
+    let scene = cornell_box();
+    // The reference: hemicube form factors (the pipeline's default method) on 16 000
+    // elements, Jacobi to 1e-6.
+    let mut reference = config(
+        MeshSettings::TargetElements(16000),
+        SolverKind::Jacobi,
+        None,
+    );
+    reference.form_factors = Config::default().form_factors;
+    reference.memory_budget = 2 << 30;
+    let uniform = pipeline::solve(&scene, &reference, &Silent).unwrap();
+    let hr = hierarchical(&scene, MeshSettings::TargetElements(16000), None);
+    let h = stats(&hr);
+    eprintln!("hierarchical: {h:?}, energy {:?}", hr.energy);
+    assert!(h.leaves > 4000, "{h:?}");
+    let (pu, ph) = (
+        power_per_surface(&scene, &uniform),
+        power_per_surface(&scene, &hr),
+    );
+    let worst = worst_relative(&ph, &pu);
+    assert_eq!(ph.len(), 8, "the Cornell box's objects");
+    eprintln!("worst per-surface power difference {:.3} %", 100.0 * worst);
+    assert!(
+        worst < 0.01,
+        "per-surface power differs by {:.3} %",
+        100.0 * worst
+    );
+    // Energy balance: emitted = absorbed + escaped.
+    assert!(hr.energy.relative_error < 1e-3, "{:?}", hr.energy);
+    // The box is open at the front: something escapes, and not more than was emitted.
+    for c in 0..3 {
+        assert!(hr.energy.escaped.0[c] > 0.0, "{:?}", hr.energy);
+        assert!(
+            hr.energy.absorbed.0[c] < hr.energy.emitted.0[c],
+            "{:?}",
+            hr.energy
+        );
+    }
+    // It agrees with the uniform solution on how much leaves through the open front
+    // (within 2 %: the hemicube's own row sums are off by about 1e-3).
+    let esc = (hr.energy.escaped.0[0] / uniform.energy.escaped.0[0] - 1.0).abs();
+    assert!(
+        esc < 0.02,
+        "escaped {:?} vs {:?}",
+        hr.energy,
+        uniform.energy
+    );
+}
+
+/// Issue 5: the furnace (closed unit cube, E = 1 W/m², ρ = 0.5) gives B = E / (1 − ρ) =
+/// 2 W/m² at every element within 0.5 %, with a threshold of 1e-4 W/m² (a tenth of the
+/// default; a uniform radiosity is the worst case for a hierarchy, whose leaves inherit
+/// their ancestors' average row sums).
+#[test]
+fn furnace_holds_for_the_hierarchical_solver() {
+    let scene = closed_cube(1.0, Rgb::splat(0.5), Rgb::splat(1.0 / PI));
+    let o = hierarchical(&scene, MeshSettings::MaxElementSize(0.125), Some(1e-4));
+    let h = stats(&o);
+    assert!(h.links > 0 && h.leaves >= 6, "{h:?}");
+    let mut worst: f64 = 0.0;
+    for b in &o.solution.radiosity {
+        for c in 0..3 {
+            worst = worst.max((b.0[c] / 2.0 - 1.0).abs());
+        }
+    }
+    eprintln!("furnace: {h:?}, worst |B/2 − 1| = {worst:.2e}");
+    assert!(worst < 5e-3, "furnace off by {worst}");
+    assert!(o.energy.relative_error < 1e-3, "{:?}", o.energy);
+}
+
+/// A fixed threshold for the scaling tests, W/m² (about 2e-3 of the Cornell box's mean
+/// emitted exitance).
+const THRESHOLD: f64 = 1e-3;
+
+/// The tiled box's fixed threshold, W/m² (its walls reach about 0.5 W/m²).
+const BOX_THRESHOLD: f64 = 3e-3;
+
+/// Least-squares slope of log y against log x.
+fn loglog_slope(x: &[f64], y: &[f64]) -> f64 {
+    let lx: Vec<f64> = x.iter().map(|v| v.ln()).collect();
+    let ly: Vec<f64> = y.iter().map(|v| v.ln()).collect();
+    let n = lx.len() as f64;
+    let (mx, my) = (lx.iter().sum::<f64>() / n, ly.iter().sum::<f64>() / n);
+    let sxy: f64 = lx.iter().zip(&ly).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let sxx: f64 = lx.iter().map(|a| (a - mx) * (a - mx)).sum();
+    sxy / sxx
+}
+
+/// Issue 5: with a fixed threshold, links grow about linearly with the leaf elements as
+/// the smallest element shrinks (Hanrahan, Salzman & Aupperle's O(n) for a fixed F_ε):
+/// the fitted exponent over four sizes is below 1.3, where a uniform mesh's n² would
+/// be 2.
+#[test]
+fn links_grow_about_linearly_with_leaves() {
+    let scene = cornell_box();
+    let (mut leaves, mut links) = (Vec::new(), Vec::new());
+    for target in [1000, 4000, 16000, 64000] {
+        let h = stats(&hierarchical(
+            &scene,
+            MeshSettings::TargetElements(target),
+            Some(THRESHOLD),
+        ));
+        eprintln!("target {target}: {h:?}");
+        leaves.push(h.leaves as f64);
+        links.push(h.links as f64);
+    }
+    assert!(
+        leaves[3] > 2.0 * leaves[0],
+        "the leaves must grow for the fit to mean something: {leaves:?}"
+    );
+    let slope = loglog_slope(&leaves, &links);
+    eprintln!("links ∝ leaves^{slope:.3}");
+    assert!(slope < 1.3, "links grow as leaves^{slope:.3}");
+}
+
+/// A closed unit box whose walls are split into k × k input faces (k a multiple of 8), lit
+/// by the middle quarter square of the ceiling (E = 10 W/m²): many input polygons, so
+/// the cluster tree is used.
+fn tiled_box(k: usize) -> Scene {
+    let mut quads = Vec::new();
+    let h = 1.0 / k as f64;
+    let v = |x: f64, y: f64, z: f64| radiosity::Vec3::new(x, y, z);
+    for a in 0..k {
+        for b in 0..k {
+            let (u0, u1, w0, w1) = (
+                a as f64 * h,
+                (a + 1) as f64 * h,
+                b as f64 * h,
+                (b + 1) as f64 * h,
+            );
+            let grey = Rgb::splat(0.6);
+            // The light: the ceiling's middle quarter square, [3/8, 5/8]², for any k.
+            let mid = |i: usize| 8 * i >= 3 * k && 8 * i < 5 * k;
+            let lit = mid(a) && mid(b);
+            let light = if lit {
+                Rgb::splat(10.0 / PI)
+            } else {
+                Rgb::ZERO
+            };
+            // floor y = 0 (normal +y), ceiling y = 1 (normal −y)
+            quads.push((
+                [
+                    v(u0, 0.0, w0),
+                    v(u0, 0.0, w1),
+                    v(u1, 0.0, w1),
+                    v(u1, 0.0, w0),
+                ],
+                grey,
+                Rgb::ZERO,
+            ));
+            quads.push((
+                [
+                    v(u0, 1.0, w0),
+                    v(u1, 1.0, w0),
+                    v(u1, 1.0, w1),
+                    v(u0, 1.0, w1),
+                ],
+                grey,
+                light,
+            ));
+            // walls x = 0 (+x) and x = 1 (−x)
+            quads.push((
+                [
+                    v(0.0, u0, w0),
+                    v(0.0, u1, w0),
+                    v(0.0, u1, w1),
+                    v(0.0, u0, w1),
+                ],
+                Rgb::new(0.7, 0.2, 0.2),
+                Rgb::ZERO,
+            ));
+            quads.push((
+                [
+                    v(1.0, u0, w0),
+                    v(1.0, u0, w1),
+                    v(1.0, u1, w1),
+                    v(1.0, u1, w0),
+                ],
+                Rgb::new(0.2, 0.7, 0.2),
+                Rgb::ZERO,
+            ));
+            // walls z = 0 (+z) and z = 1 (−z)
+            quads.push((
+                [
+                    v(u0, w0, 0.0),
+                    v(u1, w0, 0.0),
+                    v(u1, w1, 0.0),
+                    v(u0, w1, 0.0),
+                ],
+                grey,
+                Rgb::ZERO,
+            ));
+            quads.push((
+                [
+                    v(u0, w0, 1.0),
+                    v(u0, w1, 1.0),
+                    v(u1, w1, 1.0),
+                    v(u1, w0, 1.0),
+                ],
+                grey,
+                Rgb::ZERO,
+            ));
+        }
+    }
+    common::quads(&quads)
+}
+
+/// Issue 5: clustering. A closed box of 6 k² input faces (k = 8, 16, 32: beyond the flat
+/// limit, so the cluster tree is built) starts from the root's self-link rather than
+/// n² / 2 face pairs: links stay far below n² / 2 and grow about linearly with n; energy
+/// is conserved and, closed, nothing escapes; the power per wall agrees across the sizes
+/// within 2 %.
+#[test]
+fn clusters_keep_links_linear_in_input_faces() {
+    let mut faces = Vec::new();
+    let mut links = Vec::new();
+    let mut walls: Vec<Vec<Rgb>> = Vec::new();
+    for k in [8, 16, 32] {
+        let scene = tiled_box(k);
+        let n = scene.geometry().faces.len();
+        let o = hierarchical(
+            &scene,
+            MeshSettings::MaxElementSize(1.0 / k as f64),
+            Some(BOX_THRESHOLD),
+        );
+        let h = stats(&o);
+        eprintln!("k = {k}: {n} faces, {h:?}, energy {:?}", o.energy);
+        assert!(h.clusters > 0, "{n} faces must be clustered: {h:?}");
+        assert!(
+            (h.links as f64) < 0.25 * (n * n) as f64 / 2.0,
+            "{} links for {n} faces",
+            h.links
+        );
+        assert!(o.energy.relative_error < 1e-3, "{:?}", o.energy);
+        // Closed: what escapes is the clusters' approximation (they spread what they
+        // receive by projected area, blind to each member's position), measured here.
+        let esc = o.energy.escaped.max_channel() / o.energy.emitted.max_channel();
+        eprintln!("k = {k}: the closed box lets {:.2} % escape", 100.0 * esc);
+        assert!(esc.abs() < 0.05, "a closed box lets {esc} escape");
+        faces.push(n as f64);
+        links.push(h.links as f64);
+        // Power per wall: the six walls are every sixth quad.
+        let g = scene.geometry();
+        let mut w = vec![Rgb::ZERO; 6];
+        for e in 0..o.mesh.len() {
+            let f = o.mesh.element_face[e].index();
+            w[f % 6] += o.solution.radiosity[e] * o.system.area[e];
+        }
+        let _ = g;
+        walls.push(
+            w.iter()
+                .map(|p| *p * (1.0 / o.energy.emitted.0[0]))
+                .collect(),
+        );
+    }
+    let slope = loglog_slope(&faces, &links);
+    eprintln!("links ∝ faces^{slope:.3}");
+    assert!(slope < 1.3, "links grow as faces^{slope:.3}");
+    for w in &walls[..2] {
+        let d = worst_relative(w, &walls[2]);
+        assert!(
+            d < 0.02,
+            "power per wall differs by {:.2} % across sizes",
+            100.0 * d
+        );
+    }
+}
+
+/// The hierarchy and its solution do not depend on the number of threads.
+#[test]
+fn hierarchical_results_do_not_depend_on_the_thread_count() {
+    let scene = cornell_box();
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| hierarchical(&scene, MeshSettings::TargetElements(4000), None))
+    };
+    let (a, b) = (run(1), run(2));
+    assert_eq!(stats(&a), stats(&b));
+    assert_eq!(a.solution.radiosity, b.solution.radiosity);
+}
