@@ -1455,3 +1455,52 @@ fn camera_by_name_and_an_unknown_name_fails_before_solving() {
     assert!(run.status.success(), "{}", run.stderr);
     assert!(dir.path.join("y.png").exists());
 }
+
+/// Issue 5: `--solver hierarchical` on a built-in scene reports its hierarchy and writes
+/// the per-element CSV; bad built-in names and thresholds fail cleanly.
+#[test]
+fn hierarchical_solver_and_builtin_scenes() {
+    let dir = TempDir::new("hierarchical");
+    let run = radiosity(
+        &dir,
+        &[
+            "solve",
+            "builtin:cornell",
+            "--solver",
+            "hierarchical",
+            "--elements",
+            "2000",
+            "--csv",
+            "out.csv",
+        ],
+    );
+    run.assert_ok();
+    run.assert_stderr_has("hierarchy: ");
+    run.assert_stderr_has("refinement pass 1:");
+    let (header, rows) = read_csv(&dir.path.join("out.csv"));
+    assert!(header.iter().any(|h| h == "radiosity_r_w_m2"), "{header:?}");
+    assert!(rows.len() > 1000, "{} elements", rows.len());
+    assert_fails_cleanly(
+        &dir,
+        &["solve", "builtin:nope"],
+        &["builtin:nope", "builtin:interior"],
+    );
+    assert_fails_cleanly(
+        &dir,
+        &["solve", "builtin:interior:0"],
+        &["builtin:interior:0", "1 to 64"],
+    );
+    assert_fails_cleanly(
+        &dir,
+        &[
+            "solve",
+            "--solver",
+            "hierarchical",
+            "--hr-threshold",
+            "0",
+            "--csv",
+            "x.csv",
+        ],
+        &["--hr-threshold", "W/m²"],
+    );
+}
