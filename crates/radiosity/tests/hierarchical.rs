@@ -311,13 +311,11 @@ fn clusters_keep_links_linear_in_input_faces() {
         faces.push(n as f64);
         links.push(h.links as f64);
         // Power per wall: the six walls are every sixth quad.
-        let g = scene.geometry();
-        let mut w = vec![Rgb::ZERO; 6];
+        let mut w = [Rgb::ZERO; 6];
         for e in 0..o.mesh.len() {
             let f = o.mesh.element_face[e].index();
             w[f % 6] += o.solution.radiosity[e] * o.system.area[e];
         }
-        let _ = g;
         walls.push(
             w.iter()
                 .map(|p| *p * (1.0 / o.energy.emitted.0[0]))

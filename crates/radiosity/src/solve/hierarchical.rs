@@ -282,13 +282,13 @@ impl<'a> Hierarchical<'a> {
             .map(|f| scene.face_emission(FaceId(f as u32)))
             .collect();
         let mut nodes = Vec::with_capacity(4 * n);
-        for f in 0..n {
+        for (f, rho) in face_rho.iter().enumerate() {
             let (p, k) = g.face_points(FaceId(f as u32));
-            nodes.push(node(&p[..k], f as u32, face_rho[f].max_channel()));
+            nodes.push(node(&p[..k], f as u32, rho.max_channel()));
         }
         let mut emitted = Rgb::ZERO;
-        for f in 0..n {
-            emitted += face_e[f] * g.faces[f].area;
+        for (e, face) in face_e.iter().zip(&g.faces) {
+            emitted += *e * face.area;
         }
         let mut hr = Hierarchical {
             config,
