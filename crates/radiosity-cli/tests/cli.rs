@@ -6,14 +6,12 @@
 //! Every test runs the binary in its own fresh directory under the system temp dir
 //! (removed at the end; kept, and named on stderr, when the test fails).
 
+mod common;
+use common::*;
 use std::collections::BTreeSet;
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::{Command, ExitStatus};
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
-
-const BIN: &str = env!("CARGO_BIN_EXE_radiosity");
 
 const SHIPPED_CORNELL_OBJ: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
@@ -35,167 +33,6 @@ const SMALL: &[&str] = &[
 // ---------------------------------------------------------------------------------------
 // Helpers
 // ---------------------------------------------------------------------------------------
-
-/// A fresh directory under `std::env::temp_dir()`, removed on drop unless the test failed.
-struct TempDir {
-    path: PathBuf,
-}
-
-impl TempDir {
-    fn new(test: &str) -> TempDir {
-        static COUNTER: AtomicUsize = AtomicUsize::new(0);
-        let nanos = std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map(|d| d.as_nanos())
-            .unwrap_or(0);
-        let path = std::env::temp_dir().join(format!(
-            "radiosity-cli-test-{test}-{}-{}-{nanos}",
-            std::process::id(),
-            COUNTER.fetch_add(1, Ordering::Relaxed)
-        ));
-        if path.exists() {
-            fs::remove_dir_all(&path).expect("remove a stale test directory");
-        }
-        fs::create_dir_all(&path).expect("create the test directory");
-        TempDir { path }
-    }
-
-    fn join(&self, name: &str) -> PathBuf {
-        self.path.join(name)
-    }
-
-    fn write(&self, name: &str, contents: impl AsRef<[u8]>) {
-        fs::write(self.join(name), contents).expect("write a test input");
-    }
-
-    /// Names of everything in the directory (not recursive).
-    fn entries(&self) -> BTreeSet<String> {
-        fs::read_dir(&self.path)
-            .expect("list the test directory")
-            .map(|e| {
-                e.expect("directory entry")
-                    .file_name()
-                    .to_string_lossy()
-                    .into_owned()
-            })
-            .collect()
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        if std::thread::panicking() {
-            eprintln!("test failed: its files are kept in {}", self.path.display());
-        } else {
-            let _ = fs::remove_dir_all(&self.path);
-        }
-    }
-}
-
-struct Run {
-    status: ExitStatus,
-    stdout: String,
-    stderr: String,
-    args: Vec<String>,
-}
-
-impl Run {
-    fn describe(&self) -> String {
-        format!(
-            "radiosity {}\nexit: {:?}\n--- stdout ---\n{}\n--- stderr ---\n{}",
-            self.args.join(" "),
-            self.status.code(),
-            self.stdout,
-            self.stderr
-        )
-    }
-
-    fn assert_ok(&self) -> &Run {
-        assert!(
-            self.status.success(),
-            "expected success:\n{}",
-            self.describe()
-        );
-        assert!(!self.stderr.contains("panicked"), "{}", self.describe());
-        self
-    }
-
-    fn assert_stderr_has(&self, needle: &str) -> &Run {
-        assert!(
-            self.stderr.contains(needle),
-            "stderr should contain {needle:?}:\n{}",
-            self.describe()
-        );
-        self
-    }
-
-    fn assert_stderr_lacks(&self, needle: &str) -> &Run {
-        assert!(
-            !self.stderr.contains(needle),
-            "stderr should not contain {needle:?}:\n{}",
-            self.describe()
-        );
-        self
-    }
-
-    /// The lines of stderr that are errors (`error: ...`).
-    fn error_lines(&self) -> Vec<&str> {
-        self.stderr
-            .lines()
-            .filter(|l| l.starts_with("error:"))
-            .collect()
-    }
-}
-
-/// Run the binary with `dir` as its working directory.
-fn radiosity(dir: &TempDir, args: &[&str]) -> Run {
-    let out = Command::new(BIN)
-        .args(args)
-        .current_dir(&dir.path)
-        .env_remove("RAYON_NUM_THREADS")
-        .output()
-        .expect("start the radiosity binary");
-    Run {
-        status: out.status,
-        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
-        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
-        args: args.iter().map(|s| s.to_string()).collect(),
-    }
-}
-
-/// Run `args`, expecting a clean failure: a non-zero exit status from `main` (1, or 2
-/// for flag errors; not a panic's 101 or a signal), every `needle` in stderr, one
-/// `error:` line, no "panicked", and nothing new in the directory (no output, no
-/// `.NAME.tmpPID` file).
-fn assert_fails_cleanly(dir: &TempDir, args: &[&str], needles: &[&str]) -> Run {
-    let before = dir.entries();
-    let run = radiosity(dir, args);
-    let code = run.status.code();
-    assert!(
-        matches!(code, Some(1) | Some(2)),
-        "expected exit status 1 or 2:\n{}",
-        run.describe()
-    );
-    assert!(!run.stderr.contains("panicked"), "{}", run.describe());
-    assert!(!run.stderr.contains("RUST_BACKTRACE"), "{}", run.describe());
-    assert_eq!(
-        run.error_lines().len(),
-        1,
-        "expected exactly one error line:\n{}",
-        run.describe()
-    );
-    for needle in needles {
-        run.assert_stderr_has(needle);
-    }
-    let after = dir.entries();
-    let new: Vec<_> = after.difference(&before).collect();
-    assert!(
-        new.is_empty(),
-        "a failed run left files behind: {new:?}\n{}",
-        run.describe()
-    );
-    run
-}
 
 /// A decoded image: width, height, and RGB values (0..=255 for PNG, linear for EXR).
 struct Pixels {
@@ -265,48 +102,6 @@ fn decode_exr(path: &Path) -> Pixels {
         );
     }
     px
-}
-
-/// Split one CSV line (fields may be double-quoted, with `""` inside).
-fn csv_fields(line: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut field = String::new();
-    let mut quoted = false;
-    let mut chars = line.chars().peekable();
-    while let Some(c) = chars.next() {
-        match (c, quoted) {
-            ('"', true) if chars.peek() == Some(&'"') => {
-                field.push('"');
-                chars.next();
-            }
-            ('"', _) => quoted = !quoted,
-            (',', false) => out.push(std::mem::take(&mut field)),
-            (c, _) => field.push(c),
-        }
-    }
-    out.push(field);
-    out
-}
-
-/// The CSV as (header, rows).
-fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
-    let text = fs::read_to_string(path).unwrap_or_else(|e| panic!("read {}: {e}", path.display()));
-    let mut lines = text.lines();
-    let header = csv_fields(lines.next().expect("a CSV header line"));
-    let rows: Vec<Vec<String>> = lines.map(csv_fields).collect();
-    for (i, r) in rows.iter().enumerate() {
-        assert_eq!(
-            r.len(),
-            header.len(),
-            "CSV row {i} has the wrong number of fields"
-        );
-    }
-    (header, rows)
-}
-
-fn read_json(path: &Path) -> serde_json::Value {
-    let text = fs::read_to_string(path).unwrap_or_else(|e| panic!("read {}: {e}", path.display()));
-    serde_json::from_str(&text).unwrap_or_else(|e| panic!("parse {}: {e}\n{text}", path.display()))
 }
 
 fn f(v: &serde_json::Value, what: &str) -> f64 {

@@ -20,14 +20,11 @@
 //! (removed at the end; kept, and named on stderr, when the test fails).
 
 use radiosity_io::matrix::{self, Dense};
-use std::collections::BTreeSet;
+mod common;
+use common::*;
 use std::f64::consts::PI;
 use std::fs;
-use std::path::{Path, PathBuf};
-use std::process::{Command, ExitStatus};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-const BIN: &str = env!("CARGO_BIN_EXE_radiosity");
+use std::path::Path;
 
 /// Howell's tabulated values (10 digits) for unit squares.
 const HOWELL_OPPOSITE: f64 = 0.1998248957;
@@ -35,195 +32,6 @@ const HOWELL_ADJACENT: f64 = 0.2000437761;
 
 /// Stefan–Boltzmann constant, W/(m² K⁴) (CODATA 2018, exact in SI).
 const SIGMA: f64 = 5.670374419e-8;
-
-// ---------------------------------------------------------------------------------------
-// Helpers: directories and running the binary (as in tests/cli.rs)
-// ---------------------------------------------------------------------------------------
-
-/// A fresh directory under `std::env::temp_dir()`, removed on drop unless the test failed.
-struct TempDir {
-    path: PathBuf,
-}
-
-impl TempDir {
-    fn new(test: &str) -> TempDir {
-        static COUNTER: AtomicUsize = AtomicUsize::new(0);
-        let nanos = std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map(|d| d.as_nanos())
-            .unwrap_or(0);
-        let path = std::env::temp_dir().join(format!(
-            "radiosity-vf-test-{test}-{}-{}-{nanos}",
-            std::process::id(),
-            COUNTER.fetch_add(1, Ordering::Relaxed)
-        ));
-        if path.exists() {
-            fs::remove_dir_all(&path).expect("remove a stale test directory");
-        }
-        fs::create_dir_all(&path).expect("create the test directory");
-        TempDir { path }
-    }
-
-    fn join(&self, name: &str) -> PathBuf {
-        self.path.join(name)
-    }
-
-    fn write(&self, name: &str, contents: impl AsRef<[u8]>) {
-        fs::write(self.join(name), contents).expect("write a test input");
-    }
-
-    fn read(&self, name: &str) -> Vec<u8> {
-        fs::read(self.join(name)).unwrap_or_else(|e| panic!("read {name}: {e}"))
-    }
-
-    /// Names of everything in the directory (not recursive).
-    fn entries(&self) -> BTreeSet<String> {
-        fs::read_dir(&self.path)
-            .expect("list the test directory")
-            .map(|e| {
-                e.expect("directory entry")
-                    .file_name()
-                    .to_string_lossy()
-                    .into_owned()
-            })
-            .collect()
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        if std::thread::panicking() {
-            eprintln!("test failed: its files are kept in {}", self.path.display());
-        } else {
-            let _ = fs::remove_dir_all(&self.path);
-        }
-    }
-}
-
-struct Run {
-    status: ExitStatus,
-    stdout: String,
-    stderr: String,
-    args: Vec<String>,
-}
-
-impl Run {
-    fn describe(&self) -> String {
-        format!(
-            "radiosity {}\nexit: {:?}\n--- stdout ---\n{}\n--- stderr ---\n{}",
-            self.args.join(" "),
-            self.status.code(),
-            self.stdout,
-            self.stderr
-        )
-    }
-
-    fn assert_ok(&self) -> &Run {
-        assert!(
-            self.status.success(),
-            "expected success:\n{}",
-            self.describe()
-        );
-        assert!(!self.stderr.contains("panicked"), "{}", self.describe());
-        assert!(
-            self.error_lines().is_empty(),
-            "a successful run printed an error line:\n{}",
-            self.describe()
-        );
-        self
-    }
-
-    fn assert_stderr_has(&self, needle: &str) -> &Run {
-        assert!(
-            self.stderr.contains(needle),
-            "stderr should contain {needle:?}:\n{}",
-            self.describe()
-        );
-        self
-    }
-
-    fn assert_stderr_lacks(&self, needle: &str) -> &Run {
-        assert!(
-            !self.stderr.contains(needle),
-            "stderr should not contain {needle:?}:\n{}",
-            self.describe()
-        );
-        self
-    }
-
-    /// The lines of stderr that are errors (`error: ...`).
-    fn error_lines(&self) -> Vec<&str> {
-        self.stderr
-            .lines()
-            .filter(|l| l.starts_with("error:"))
-            .collect()
-    }
-
-    /// The lines of stderr that are warnings (`warning: ...`).
-    fn warning_lines(&self) -> Vec<&str> {
-        self.stderr
-            .lines()
-            .filter(|l| l.starts_with("warning:"))
-            .collect()
-    }
-}
-
-/// Run the binary with `dir` as its working directory.
-fn radiosity(dir: &TempDir, args: &[&str]) -> Run {
-    let out = Command::new(BIN)
-        .args(args)
-        .current_dir(&dir.path)
-        .env_remove("RAYON_NUM_THREADS")
-        .output()
-        .expect("start the radiosity binary");
-    Run {
-        status: out.status,
-        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
-        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
-        args: args.iter().map(|s| s.to_string()).collect(),
-    }
-}
-
-/// Run `args` expecting success.
-fn ok(dir: &TempDir, args: &[&str]) -> Run {
-    let run = radiosity(dir, args);
-    run.assert_ok();
-    run
-}
-
-/// Run `args`, expecting a clean failure: a non-zero exit status from `main` (1, or 2
-/// for flag errors; not a panic's 101 or a signal), every `needle` in stderr, one
-/// `error:` line, no "panicked", and nothing new in the directory (no output, no
-/// `.NAME.tmpPID` file).
-fn assert_fails_cleanly(dir: &TempDir, args: &[&str], needles: &[&str]) -> Run {
-    let before = dir.entries();
-    let run = radiosity(dir, args);
-    let code = run.status.code();
-    assert!(
-        matches!(code, Some(1) | Some(2)),
-        "expected exit status 1 or 2:\n{}",
-        run.describe()
-    );
-    assert!(!run.stderr.contains("panicked"), "{}", run.describe());
-    assert!(!run.stderr.contains("RUST_BACKTRACE"), "{}", run.describe());
-    assert_eq!(
-        run.error_lines().len(),
-        1,
-        "expected exactly one error line:\n{}",
-        run.describe()
-    );
-    for needle in needles {
-        run.assert_stderr_has(needle);
-    }
-    let after = dir.entries();
-    let new: Vec<_> = after.difference(&before).collect();
-    assert!(
-        new.is_empty(),
-        "a failed run left files behind: {new:?}\n{}",
-        run.describe()
-    );
-    run
-}
 
 // ---------------------------------------------------------------------------------------
 // Helpers: matrices, CSV, JSON
@@ -316,19 +124,6 @@ fn group_matrix(m: &Dense, areas: &[f64], group: &[String], names: &[&str]) -> D
     }
 }
 
-/// The CSV as (header, rows). Fields here never contain commas.
-fn read_csv_table(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
-    let text = fs::read_to_string(path).unwrap_or_else(|e| panic!("read {}: {e}", path.display()));
-    let mut lines = text.lines();
-    let split = |l: &str| l.split(',').map(str::to_string).collect::<Vec<_>>();
-    let header = split(lines.next().expect("a CSV header line"));
-    let rows: Vec<Vec<String>> = lines.map(split).collect();
-    for (i, r) in rows.iter().enumerate() {
-        assert_eq!(r.len(), header.len(), "{}: row {i}", path.display());
-    }
-    (header, rows)
-}
-
 /// One column of a CSV table, by header name.
 fn column<'a>(table: &'a (Vec<String>, Vec<Vec<String>>), name: &str) -> Vec<&'a str> {
     let k = table
@@ -346,11 +141,6 @@ fn numbers(col: &[&str]) -> Vec<f64> {
                 .unwrap_or_else(|_| panic!("{s:?} is not a number"))
         })
         .collect()
-}
-
-fn read_json(path: &Path) -> serde_json::Value {
-    let text = fs::read_to_string(path).unwrap_or_else(|e| panic!("read {}: {e}", path.display()));
-    serde_json::from_str(&text).unwrap_or_else(|e| panic!("parse {}: {e}\n{text}", path.display()))
 }
 
 fn num(v: &serde_json::Value, key: &str) -> f64 {
@@ -672,7 +462,7 @@ fn split_cube_grouped_by_wall_equals_the_unit_cube() {
     assert_eq!(r["pairs"], 54 * 53 / 2);
     assert!(r["zero_pairs"].as_u64().expect("zero_pairs") >= 6 * 36);
     // Rows CSV of groups: the group names, no input face, areas 1.
-    let rows = read_csv_table(&dir.join("rows.csv"));
+    let rows = read_csv(&dir.join("rows.csv"));
     assert_eq!(column(&rows, "group"), WALLS);
     assert!(column(&rows, "input_face").iter().all(|s| s.is_empty()));
 
@@ -743,7 +533,7 @@ struct Rows {
 }
 
 fn read_rows(path: &Path) -> Rows {
-    let t = read_csv_table(path);
+    let t = read_csv(path);
     assert_eq!(
         t.0,
         [
@@ -1283,7 +1073,7 @@ struct Heat {
 }
 
 fn read_heat(path: &Path) -> Heat {
-    let t = read_csv_table(path);
+    let t = read_csv(path);
     Heat {
         group: column(&t, "group").iter().map(|s| s.to_string()).collect(),
         temperature: numbers(&column(&t, "temperature_K")),
@@ -1362,7 +1152,7 @@ fn heat_in_the_unit_cube() {
     }
     assert_balanced(&h);
     // Per group: six groups of one face each, the same powers.
-    let g = read_csv_table(&dir.join("G.csv"));
+    let g = read_csv(&dir.join("G.csv"));
     assert_eq!(column(&g, "group"), WALLS);
     let gp = numbers(&column(&g, "net_power_W"));
     let gt = numbers(&column(&g, "mean_temperature_K"));
@@ -1419,7 +1209,7 @@ fn heat_in_the_unit_cube() {
         "the re-radiating ceiling returns energy to the floor"
     );
     assert_balanced(&h);
-    let g = read_csv_table(&dir.join("AG.csv"));
+    let g = read_csv(&dir.join("AG.csv"));
     let gt = numbers(&column(&g, "mean_temperature_K"));
     assert!((gt[1] - tc).abs() < 1e-9);
 }
