@@ -381,7 +381,7 @@ fn solve_hierarchical(
         irradiance,
     };
     let stats = FormFactorStats::from_row_sums(&row_sums, &system.area);
-    let energy = hr.energy_balance();
+    let energy = hr.energy_balance(&rs);
     Ok(Outcome {
         mesh,
         system,
@@ -394,7 +394,7 @@ fn solve_hierarchical(
         timings,
         matrix: None,
         hierarchy: Some(HierarchyStats {
-            elements: hr.elements(),
+            nodes: hr.nodes(),
             clusters: hr.clusters(),
             leaves: hr.leaves(),
             links: hr.links(),
@@ -409,8 +409,9 @@ fn solve_hierarchical(
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct HierarchyStats {
     /// Nodes at all levels: elements and clusters.
-    pub elements: usize,
-    /// Clusters (0 for scenes of up to [`crate::solve::hierarchical::FLAT_FACES`] faces).
+    pub nodes: usize,
+    /// Clusters (1, the flat root, for scenes of up to
+    /// [`crate::solve::hierarchical::FLAT_FACES`] faces).
     pub clusters: usize,
     /// Leaf elements.
     pub leaves: usize,

@@ -296,7 +296,7 @@ fn clusters_keep_links_linear_in_input_faces() {
         );
         let h = stats(&o);
         eprintln!("k = {k}: {n} faces, {h:?}, energy {:?}", o.energy);
-        assert!(h.clusters > 0, "{n} faces must be clustered: {h:?}");
+        assert!(h.clusters > 1, "{n} faces must be clustered: {h:?}");
         assert!(
             (h.links as f64) < 0.25 * (n * n) as f64 / 2.0,
             "{} links for {n} faces",

@@ -90,7 +90,7 @@ pub fn print_summary(config: &Config, o: &Outcome) {
     if let Some(h) = &o.hierarchy {
         eprintln!(
             "hierarchy: {} nodes ({} leaves, {} clusters), {} links, {} refinement passes, {} (threshold {:.3e} W/m²)",
-            h.elements,
+            h.nodes,
             h.leaves,
             h.clusters,
             h.links,

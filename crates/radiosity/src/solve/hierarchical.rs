@@ -139,6 +139,10 @@ impl Node {
     fn is_cluster(&self) -> bool {
         self.poly.is_none()
     }
+    /// An element not (yet) split.
+    fn is_leaf(&self) -> bool {
+        !self.is_cluster() && self.count == 0
+    }
 }
 
 /// A link: `s = A_a F_ab = A_b F_ba` (m²) with the visible fraction `v` in it.
@@ -453,7 +457,7 @@ impl<'a> Hierarchical<'a> {
     }
 
     /// Number of nodes: elements at all levels and clusters.
-    pub fn elements(&self) -> usize {
+    pub fn nodes(&self) -> usize {
         self.nodes.len()
     }
     /// Number of clusters.
@@ -462,10 +466,7 @@ impl<'a> Hierarchical<'a> {
     }
     /// Number of leaf elements.
     pub fn leaves(&self) -> usize {
-        self.nodes
-            .iter()
-            .filter(|n| !n.is_cluster() && n.count == 0)
-            .count()
+        self.nodes.iter().filter(|n| n.is_leaf()).count()
     }
     /// Number of links.
     pub fn links(&self) -> usize {
@@ -1092,7 +1093,7 @@ impl<'a> Hierarchical<'a> {
         self.push_pull();
         let mut change = Rgb::ZERO;
         for (i, nd) in self.nodes.iter().enumerate() {
-            if nd.cluster == NONE && nd.count == 0 {
+            if nd.is_leaf() {
                 change += (self.b[i] - before[i]).abs() * nd.area;
             }
         }
@@ -1147,45 +1148,19 @@ impl<'a> Hierarchical<'a> {
     }
 
     /// Where the emitted power went, over the leaves: absorbed `Σ A (1 − ρ) H`, escaped
-    /// `Σ A B (1 − Σ_j F_ij)`, W per channel.
-    pub fn energy_balance(&self) -> crate::solve::EnergyBalance {
-        let rs = self.row_sums();
+    /// `Σ A B (1 − Σ_j F_ij)`, W per channel; `rs` from [`Hierarchical::row_sums`].
+    pub fn energy_balance(&self, rs: &[f64]) -> crate::solve::EnergyBalance {
         let mut absorbed = Rgb::ZERO;
         let mut escaped = Rgb::ZERO;
         for (i, nd) in self.nodes.iter().enumerate() {
-            if nd.cluster != NONE || nd.count != 0 {
+            if !nd.is_leaf() {
                 continue;
             }
             let rho = self.face_rho[nd.face as usize];
             absorbed += (Rgb::ONE - rho).mul_rgb(self.h_total[i]) * nd.area;
             escaped += self.b[i] * (nd.area * (1.0 - rs[i]));
         }
-        let emitted = self.emitted;
-        let relative_error = (0..3)
-            .map(|c| {
-                if emitted.0[c] > 0.0 {
-                    (emitted.0[c] - absorbed.0[c] - escaped.0[c]).abs() / emitted.0[c]
-                } else {
-                    0.0
-                }
-            })
-            .fold(0.0, f64::max);
-        crate::solve::EnergyBalance {
-            emitted,
-            absorbed,
-            escaped,
-            relative_error,
-        }
-    }
-
-    /// Radiosity of every leaf with its face and area (W/m², m²), for per-surface powers.
-    pub fn leaf_values(&self) -> Vec<(FaceId, f64, Rgb)> {
-        self.nodes
-            .iter()
-            .enumerate()
-            .filter(|(_, n)| n.cluster == NONE && n.count == 0)
-            .map(|(i, n)| (FaceId(n.face), n.area, self.b[i]))
-            .collect()
+        crate::solve::EnergyBalance::new(self.emitted, absorbed, escaped)
     }
 }
 
@@ -1272,7 +1247,7 @@ mod tests {
         let mut c = HierarchicalConfig::for_scene(&scene, 1.0);
         c.threshold = 1.0; // nothing emits: no refinement by radiosity, only by geometry
         let hr = Hierarchical::new(&scene, c, &bvh, &tf, 1e-6).unwrap();
-        assert!(hr.clusters() > 0);
+        assert!(hr.clusters() > 1);
         let members = |i: u32| -> Vec<u32> {
             let nd = &hr.nodes[i as usize];
             if nd.is_cluster() {

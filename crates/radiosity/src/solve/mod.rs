@@ -331,21 +331,27 @@ pub fn energy_balance(system: &System, solution: &Solution, row_sums: &[f64]) ->
         absorbed += (Rgb::ONE - system.reflectance[i]).mul_rgb(solution.irradiance[i]) * a;
         escaped += solution.radiosity[i] * (a * (1.0 - rs));
     }
-    let emitted = system.emitted_power();
-    let relative_error = (0..3)
-        .map(|c| {
-            if emitted.0[c] > 0.0 {
-                (emitted.0[c] - absorbed.0[c] - escaped.0[c]).abs() / emitted.0[c]
-            } else {
-                0.0
-            }
-        })
-        .fold(0.0, f64::max);
-    EnergyBalance {
-        emitted,
-        absorbed,
-        escaped,
-        relative_error,
+    EnergyBalance::new(system.emitted_power(), absorbed, escaped)
+}
+
+impl EnergyBalance {
+    /// The balance of these powers (W per channel), with its relative error.
+    pub fn new(emitted: Rgb, absorbed: Rgb, escaped: Rgb) -> EnergyBalance {
+        let relative_error = (0..3)
+            .map(|c| {
+                if emitted.0[c] > 0.0 {
+                    (emitted.0[c] - absorbed.0[c] - escaped.0[c]).abs() / emitted.0[c]
+                } else {
+                    0.0
+                }
+            })
+            .fold(0.0, f64::max);
+        EnergyBalance {
+            emitted,
+            absorbed,
+            escaped,
+            relative_error,
+        }
     }
 }
 
