@@ -23,7 +23,7 @@ use super::FormFactor;
 use crate::accel::{Bvh, Ray};
 use crate::error::{Error, ErrorKind, Result};
 use crate::geometry::polygon::clip_to_halfspace;
-use crate::geometry::{ElementId, ElementKind, Mesh};
+use crate::geometry::{ElementId, Mesh};
 use crate::math::{SplitMix64, Vec3};
 
 /// Ray-cast form factors over a mesh.
@@ -78,21 +78,10 @@ impl<'a> RayCast<'a> {
 
     /// A point on element e from unit-square coordinates (uniform in area).
     fn point_on(&self, e: usize, u: f64, v: f64) -> Vec3 {
-        let (p, _) = self.mesh.element_points(ElementId(e as u32));
-        match self.mesh.element_kind[e] {
-            ElementKind::Triangle => {
-                let su = u.sqrt();
-                p[0] * (1.0 - su) + p[1] * (su * (1.0 - v)) + p[2] * (su * v)
-            }
-            // Elements are planar quads of a bilinear grid, close to parallelograms;
-            // bilinear sampling is uniform enough at element scale.
-            ElementKind::Quad => {
-                p[0] * ((1.0 - u) * (1.0 - v))
-                    + p[1] * (u * (1.0 - v))
-                    + p[2] * (u * v)
-                    + p[3] * ((1.0 - u) * v)
-            }
-        }
+        // Elements are triangles or planar quads of a bilinear grid, close to
+        // parallelograms: bilinear sampling is uniform enough at element scale.
+        let (p, k) = self.mesh.element_points(ElementId(e as u32));
+        crate::geometry::polygon::point_at(&p[..k], u, v)
     }
 
     /// Jittered stratified sample k of m² in the unit square (k < m² stratified, beyond

@@ -38,6 +38,22 @@ pub fn centroid(points: &[Vec3]) -> Vec3 {
     }
 }
 
+/// The point of a triangle or quad at unit-square coordinates `(u, v)`: uniform in area
+/// for a triangle (square-root warp), bilinear for a quad (uniform for a parallelogram,
+/// close to it for the near-parallelograms of a mesh).
+pub fn point_at(points: &[Vec3], u: f64, v: f64) -> Vec3 {
+    let p = points;
+    if p.len() == 3 {
+        let su = u.sqrt();
+        p[0] * (1.0 - su) + p[1] * (su * (1.0 - v)) + p[2] * (su * v)
+    } else {
+        p[0] * ((1.0 - u) * (1.0 - v))
+            + p[1] * (u * (1.0 - v))
+            + p[2] * (u * v)
+            + p[3] * ((1.0 - u) * v)
+    }
+}
+
 /// Largest distance of a vertex from the plane through the centroid with the Newell
 /// normal, in the points' unit.
 pub fn planarity_error(points: &[Vec3]) -> f64 {

@@ -828,14 +828,7 @@ impl<'a> Hierarchical<'a> {
             }
         };
         let (u, v) = (rng.next_f64(), rng.next_f64());
-        let x = if poly.len == 3 {
-            // Uniform on the triangle.
-            let su = u.sqrt();
-            let p = poly.points();
-            p[0] * (1.0 - su) + p[1] * (su * (1.0 - v)) + p[2] * (su * v)
-        } else {
-            poly.map(u, v).0
-        };
+        let x = crate::geometry::polygon::point_at(poly.points(), u, v);
         (x, poly.normal, face)
     }
 

@@ -134,18 +134,13 @@ impl Rules {
     pub fn new(polys: &[Poly]) -> Rules {
         let mut rules = vec![Soa::default()];
         for n in 1..=MAX_ORDER {
-            let g = gauss_legendre(n);
             let mut r = Soa::default();
             for p in polys {
-                for &(u, wu) in &g {
-                    for &(v, wv) in &g {
-                        let (x, j) = p.map(u, v);
-                        r.x.push(x.x);
-                        r.y.push(x.y);
-                        r.z.push(x.z);
-                        r.w.push(wu * wv * j);
-                    }
-                }
+                let l = LocalRule::of(p, n);
+                r.x.extend_from_slice(&l.x[..l.len]);
+                r.y.extend_from_slice(&l.y[..l.len]);
+                r.z.extend_from_slice(&l.z[..l.len]);
+                r.w.extend_from_slice(&l.w[..l.len]);
             }
             rules.push(r);
         }
