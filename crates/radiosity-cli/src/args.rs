@@ -330,6 +330,30 @@ pub struct RenderArgs {
     /// Render a solution saved by `radiosity solve --save` instead of solving.
     #[arg(long, value_name = "FILE")]
     pub solution: Option<PathBuf>,
+    /// How the image is made: `raytrace` (rays through a BVH; with --final-gather) or
+    /// `raster` (z-buffer rasterization of the interpolated radiosity).
+    #[arg(long, value_enum, default_value_t = Renderer::Raytrace)]
+    pub renderer: Renderer,
+    /// Ray tracer: gather one bounce per pixel from the solution (direct light from every
+    /// emitter by exact form factors and shadow rays, the rest from the solution), which
+    /// resolves shadows and the light's falloff per pixel instead of per element.
+    #[arg(long)]
+    pub final_gather: bool,
+    /// Final gather: shadow rays per emitting face, per axis (N×N).
+    #[arg(long, value_name = "N", default_value_t = 4)]
+    pub shadow_samples: usize,
+    /// Final gather: indirect rays per axis (N×N, cosine-weighted); 0 interpolates the
+    /// solution's own indirect irradiance (no noise).
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub indirect_samples: usize,
+    /// Final gather without indirect rays: pixels across the hemicube that gathers the
+    /// indirect irradiance at every mesh vertex (even).
+    #[arg(long, value_name = "N", default_value_t = 64)]
+    pub gather_resolution: usize,
+    /// Ray tracer: rays per axis in pixels that see more than one surface (N×N); emitters'
+    /// edges are covered analytically.
+    #[arg(long, value_name = "N", default_value_t = 16)]
+    pub edge_samples: usize,
     /// Also write one image per bounce (Neumann series terms 0 to 8, or fewer when the
     /// solve converged sooner), named OUTPUT-bounceK.EXT.
     #[arg(long)]
@@ -338,6 +362,15 @@ pub struct RenderArgs {
     pub camera: CameraArgs,
     #[command(flatten)]
     pub solve: SolveOptions,
+}
+
+/// The image renderers.
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Renderer {
+    /// Rays through a BVH, radiosity as the diffuse term.
+    Raytrace,
+    /// Z-buffer rasterization of the interpolated radiosity.
+    Raster,
 }
 
 #[derive(Args, Debug)]

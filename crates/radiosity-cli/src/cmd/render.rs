@@ -1,13 +1,14 @@
 //! `radiosity render`: solve (or load a saved solution) and write an image.
 
 use super::{check_output_path, load_scene, solve_loaded, write_atomic};
-use crate::args::RenderArgs;
+use crate::args::{RenderArgs, Renderer};
 use crate::progress::Reporter;
 use anyhow::{bail, Context, Result};
 use radiosity::geometry::Mesh;
+use radiosity::render::raytrace::{GatherSettings, Shading, TraceSettings, Tracer};
 use radiosity::render::{render, RenderSettings};
 use radiosity::scene::{Camera, Scene};
-use radiosity::solve::{series::NeumannSeries, Solver, System};
+use radiosity::solve::{series::NeumannSeries, Solution, Solver, System};
 use radiosity::Rgb;
 use radiosity_io::image::{encode, ImageFormat};
 use std::path::{Path, PathBuf};
@@ -52,10 +53,10 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let rep = Reporter::new(false);
 
     // Either a saved solution, or a solve now. The camera is checked before any solving.
-    let (scene, mesh, radiosity, camera, bounce_terms): (
+    let (scene, mesh, solution, camera, bounce_terms): (
         Scene,
         Mesh,
-        Vec<Rgb>,
+        Solution,
         Camera,
         Vec<Vec<Rgb>>,
     ) = if let Some(sol) = &args.solution {
@@ -87,7 +88,11 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             saved.method,
             saved.solver
         );
-        (scene, mesh, saved.radiosity, camera, Vec::new())
+        let solution = Solution {
+            radiosity: saved.radiosity,
+            irradiance: saved.irradiance,
+        };
+        (scene, mesh, solution, camera, Vec::new())
     } else {
         let (desc, scene, file) = load_scene(&args.scene, &rep)?;
         let camera = crate::config::camera(&scene, &args.camera, desc.metres_per_unit)?;
@@ -107,18 +112,33 @@ pub fn run(args: &RenderArgs) -> Result<()> {
                 terms.push(series.term().to_vec());
             }
         }
-        (
-            s.scene,
-            s.outcome.mesh,
-            s.outcome.solution.radiosity,
-            camera,
-            terms,
-        )
+        (s.scene, s.outcome.mesh, s.outcome.solution, camera, terms)
     };
 
     let t = Instant::now();
-    let verts = mesh.vertex_values(&radiosity);
-    let image = render(scene.geometry(), &mesh, &verts, &camera, &settings);
+    let image = match args.renderer {
+        Renderer::Raster => {
+            if args.final_gather {
+                bail!("--final-gather needs --renderer raytrace");
+            }
+            let verts = mesh.vertex_values(&solution.radiosity);
+            render(scene.geometry(), &mesh, &verts, &camera, &settings)
+        }
+        Renderer::Raytrace => {
+            let shading = if args.final_gather {
+                Shading::FinalGather(GatherSettings {
+                    shadow_samples: args.shadow_samples,
+                    indirect_samples: args.indirect_samples,
+                    hemicube_resolution: args.gather_resolution,
+                })
+            } else {
+                Shading::Smooth
+            };
+            let ts = TraceSettings::new(settings, args.edge_samples, shading)?;
+            let tracer = Tracer::new(&scene, &mesh, &solution, shading)?;
+            tracer.render(&camera, &ts)
+        }
+    };
     let bytes = encode(&image, format, args.exposure)?;
     rep.record("render", t.elapsed());
     let mut bounce_files = Vec::new();

@@ -292,7 +292,17 @@ impl FormFactor for Hemicube<'_> {
         let see = |(k, &(c, w)): (usize, &(Vec3, f64))| {
             let r = self.resolution;
             let mut seen = Vec::with_capacity(3 * r * r);
-            self.accumulate(i, c, w, rotation(i.index() as u64, k as u64), &mut seen);
+            let e = i.index();
+            let (nrm, own) = (self.mesh.element_normal[e], self.mesh.element_face[e]);
+            self.accumulate(
+                nrm,
+                own,
+                c,
+                w,
+                rotation(e as u64, k as u64),
+                &mut seen,
+                &mut 0.0,
+            );
             seen
         };
         #[cfg(feature = "parallel")]
@@ -340,21 +350,48 @@ impl FormFactor for Hemicube<'_> {
 }
 
 impl Hemicube<'_> {
-    /// Add `weight` × the form factors seen by a hemicube at point `c` of element i.
+    /// Irradiance gathered at point `c` of face `own` (front normal `normal`) from
+    /// per-element exitance `values` (W/m² per channel): `Σ_j F(c → j) values_j` over the
+    /// elements whose front one hemicube at `c` sees (rotated about the normal by a
+    /// fixed function of `key`). Faces other than `own` through `c` are seen edge-on and
+    /// contribute nothing, so `c` may lie on the face's boundary (a corner vertex).
+    ///
+    /// Also returns the form factor to the backs of faces seen (0..1): near 1 when `c` is
+    /// inside a closed object or under a face lying on it.
+    pub fn gather_at(
+        &self,
+        c: Vec3,
+        normal: Vec3,
+        own: FaceId,
+        key: u64,
+        values: &[crate::math::Rgb],
+    ) -> (crate::math::Rgb, f64) {
+        let mut seen = Vec::with_capacity(3 * self.resolution * self.resolution);
+        let mut back = 0.0;
+        self.accumulate(normal, own, c, 1.0, rotation(key, 0), &mut seen, &mut back);
+        let mut sum = crate::math::Rgb::ZERO;
+        for (j, f) in seen {
+            sum += values[j as usize] * f as f64;
+        }
+        (sum, back)
+    }
+
     /// The (element, weight × delta form factor) of every pixel that sees a front face,
-    /// in pixel order, from a hemicube at point `c` of element i.
+    /// in pixel order, from a hemicube at point `c` with normal `nrm` on face `own`;
+    /// `back` gains weight × the delta form factors of pixels that see the back of a face.
+    #[allow(clippy::too_many_arguments)]
     fn accumulate(
         &self,
-        i: ElementId,
+        nrm: Vec3,
+        own: FaceId,
         c: Vec3,
         weight: f64,
         angle: f64,
         out: &mut Vec<(u32, f32)>,
+        back: &mut f64,
     ) {
         let n = self.resolution;
         let h = n / 2;
-        let nrm = self.mesh.element_normal[i.index()];
-        let own = self.mesh.element_face[i.index()];
         let (u0, v0) = basis(nrm);
         let (sin, cos) = angle.sin_cos();
         let (u, v) = (u0 * cos + v0 * sin, v0 * cos - u0 * sin);
@@ -448,6 +485,9 @@ impl Hemicube<'_> {
                 let sb = vp.y0 + (y as f64 + 0.5) * vp.dy;
                 for (x, (&(w, tag), &d)) in row.iter().zip(drow).enumerate() {
                     if tag & BACK != 0 {
+                        if tag == BACK {
+                            *back += weight * d;
+                        }
                         continue; // nothing, or the back of a face
                     }
                     let sa = vp.x0 + (x as f64 + 0.5) * vp.dx;

@@ -1,0 +1,816 @@
+//! Ray-traced images over a radiosity solution, with an optional final gather.
+//!
+//! Primary rays go through the scene's BVH; what they hit is shaded from the
+//! view-independent solution. Pixels hold **radiance** in W/(m² sr), as
+//! [`render`](super::render) does, so the two renderers are interchangeable.
+//!
+//! # Shading
+//!
+//! * [`Shading::Smooth`]: the radiosity B (W/m²) interpolated from the mesh vertices at the
+//!   hit point, radiance B/π — what the rasterizer shows, by rays.
+//! * [`Shading::FinalGather`]: one bounce gathered per shading point from the solution
+//!   (Reichert 1992; Lischinski et al. 1993), `L = (E + ρ H(x)) / π` with the irradiance
+//!   `H(x)` (W/m²) split in two:
+//!   - *direct*, from every emitting face g: `M_g F(x → g) V(x, g)`, with `M_g = π L_e`
+//!     the emitted exitance, `F` the exact unoccluded point-to-polygon factor (Lambert's
+//!     formula, the polygon first clipped to the point's hemisphere) and `V` the visible
+//!     fraction of g, from shadow rays to stratified points on g, each weighted by the
+//!     point-to-point kernel (so `V` is exact when g is wholly visible or wholly hidden);
+//!   - *indirect*, the light reflected by the scene: either by cosine-weighted stratified
+//!     rays into the solution (each hit contributing `B − E` there), or, with zero rays,
+//!     interpolated from the mesh as the solution's own irradiance less its direct part
+//!     computed the same way at the elements (deterministic, smooth).
+//!
+//!   Shadows and the light's falloff are then resolved per pixel, not per element.
+//!
+//! # Anti-aliasing
+//!
+//! A box filter over each pixel, as a path tracer's box reconstruction filter: every pixel
+//! first traces `samples × samples` rays on a regular grid. Where they all hit one face,
+//! the pixel is shaded once, at the mean of their hit points (for smooth fields the pixel
+//! mean to second order). Otherwise (an edge) it traces `edge_samples × edge_samples`
+//! rays and shades each face it sees once, weighted by the fraction of rays that hit it.
+//! Emitting faces seen from the front are covered **analytically**: the area of their
+//! projection inside the pixel, times the fraction of the rays aimed inside it that reach
+//! them (1 when nothing is in front), since their edges carry the largest contrast of an
+//! image. Pixels cut by an emitter's projected edge always take the edge path.
+//!
+//! Deterministic: jitter comes from a hash of the pixel and sample index, so the image is
+//! the same whatever the thread count.
+
+use super::{Image, RenderSettings};
+use crate::accel::{Bvh, Ray};
+use crate::error::{Error, ErrorKind, Result};
+use crate::geometry::polygon::{basis, clip_to_halfspace, point_at};
+use crate::geometry::{FaceId, Mesh};
+use crate::math::{mix64, Rgb, Vec3, PI};
+use crate::scene::{Camera, Scene};
+use crate::solve::Solution;
+
+/// How hit points are shaded.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Shading {
+    /// Radiosity interpolated from the mesh vertices, radiance B/π.
+    Smooth,
+    /// One bounce gathered per shading point (see the module documentation).
+    FinalGather(GatherSettings),
+}
+
+/// Sample counts of the final gather.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GatherSettings {
+    /// Shadow rays per emitting face, per axis of a stratified grid on the face
+    /// (`k × k` rays). 1..=32, typical 4.
+    pub shadow_samples: usize,
+    /// Indirect rays per axis of a stratified cosine-weighted grid over the hemisphere
+    /// (`k × k` rays); 0 interpolates the solution's indirect irradiance instead (no noise).
+    /// 0..=64, typical 0 or 8.
+    pub indirect_samples: usize,
+    /// With no indirect rays: pixels across the top of the hemicube that gathers the
+    /// indirect irradiance at every mesh vertex (even, 2..=4096, typical 64).
+    pub hemicube_resolution: usize,
+}
+
+impl Default for GatherSettings {
+    fn default() -> Self {
+        GatherSettings {
+            shadow_samples: 4,
+            indirect_samples: 0,
+            hemicube_resolution: 64,
+        }
+    }
+}
+
+/// Settings of a traced image.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TraceSettings {
+    /// Size and base anti-aliasing: `samples × samples` rays per pixel.
+    pub image: RenderSettings,
+    /// Rays per axis in pixels that see more than one face (`k × k` rays). 1..=64,
+    /// typical 16.
+    pub edge_samples: usize,
+    /// Shading of hit points.
+    pub shading: Shading,
+}
+
+impl TraceSettings {
+    /// Checked settings.
+    pub fn new(image: RenderSettings, edge_samples: usize, shading: Shading) -> Result<Self> {
+        if !(1..=64).contains(&edge_samples) {
+            return Err(Error::new(
+                ErrorKind::InvalidConfig,
+                format!("edge samples per pixel axis must be 1 to 64, got {edge_samples}"),
+            ));
+        }
+        if let Shading::FinalGather(g) = shading {
+            if !(1..=32).contains(&g.shadow_samples) {
+                return Err(Error::new(
+                    ErrorKind::InvalidConfig,
+                    format!(
+                        "shadow samples per axis must be 1 to 32, got {}",
+                        g.shadow_samples
+                    ),
+                ));
+            }
+            if g.indirect_samples > 64 {
+                return Err(Error::new(
+                    ErrorKind::InvalidConfig,
+                    format!(
+                        "indirect samples per axis must be 0 to 64, got {}",
+                        g.indirect_samples
+                    ),
+                ));
+            }
+        }
+        Ok(TraceSettings {
+            image,
+            edge_samples,
+            shading,
+        })
+    }
+}
+
+const NONE: u32 = u32::MAX;
+/// A vertex whose hemicube sees the backs of faces over more than this form factor is
+/// buried (inside or under an object) and not used for interpolation.
+const MAX_BACK: f64 = 0.25;
+/// Key of a ray that hits the back of a one-sided face (black).
+const BACK: u32 = u32::MAX - 1;
+
+struct Emitter {
+    face: u32,
+    points: Vec<Vec3>,
+    normal: Vec3,
+    /// Emitted exitance M = π L_e, W/m².
+    exitance: Rgb,
+}
+
+/// A scene and its solution, ready to be traced from any number of cameras.
+pub struct Tracer<'a> {
+    scene: &'a Scene,
+    mesh: &'a Mesh,
+    bvh: Bvh,
+    tri_face: Vec<u32>,
+    /// The other side of a two-sided face, or `NONE`.
+    twin: Vec<u32>,
+    /// Per face: emitted exitance M = π L_e, W/m².
+    exitance: Vec<Rgb>,
+    /// Per face: diffuse reflectance.
+    reflectance: Vec<Rgb>,
+    emitters: Vec<Emitter>,
+    /// Radiosity per mesh vertex, W/m².
+    vertex_radiosity: Vec<Rgb>,
+    /// Indirect irradiance per mesh vertex, W/m² (final gather without indirect rays),
+    /// and whether the vertex is valid (not buried under or inside an object).
+    vertex_indirect: Vec<(Rgb, bool)>,
+    shading: Shading,
+}
+
+impl<'a> Tracer<'a> {
+    /// Prepare to trace `scene` meshed as `mesh` with its `solution` (per element
+    /// radiosity and irradiance, W/m²). With [`Shading::FinalGather`] and no indirect
+    /// rays this computes the direct irradiance at every element (2 × 2 points each).
+    pub fn new(
+        scene: &'a Scene,
+        mesh: &'a Mesh,
+        solution: &Solution,
+        shading: Shading,
+    ) -> Result<Tracer<'a>> {
+        if solution.radiosity.len() != mesh.len() {
+            return Err(Error::new(
+                ErrorKind::InvalidConfig,
+                format!(
+                    "solution has {} elements, the mesh {}",
+                    solution.radiosity.len(),
+                    mesh.len()
+                ),
+            ));
+        }
+        let g = scene.geometry();
+        let (tris, tri_face) = crate::pipeline::scene_triangles(scene);
+        let bvh = Bvh::build(&tris);
+        let nf = g.faces.len();
+        let mut twin = vec![NONE; nf];
+        for f in 0..nf {
+            let fid = FaceId(f as u32);
+            if scene.face_is_back_side(fid) && f > 0 {
+                twin[f] = (f - 1) as u32;
+                twin[f - 1] = f as u32;
+            }
+        }
+        let mut exitance = Vec::with_capacity(nf);
+        let mut reflectance = Vec::with_capacity(nf);
+        let mut emitters = Vec::new();
+        for (f, face) in g.faces.iter().enumerate() {
+            let m = &scene.materials()[scene.face_material(FaceId(f as u32)).index()];
+            let e = m.emission * PI;
+            exitance.push(e);
+            reflectance.push(m.reflectance);
+            if !e.is_zero() {
+                emitters.push(Emitter {
+                    face: f as u32,
+                    points: face
+                        .indices()
+                        .iter()
+                        .map(|&v| g.positions[v as usize])
+                        .collect(),
+                    normal: face.normal,
+                    exitance: e,
+                });
+            }
+        }
+        let vertex_radiosity = mesh.vertex_values(&solution.radiosity);
+        let mut tracer = Tracer {
+            scene,
+            mesh,
+            bvh,
+            tri_face,
+            twin,
+            exitance,
+            reflectance,
+            emitters,
+            vertex_radiosity,
+            vertex_indirect: Vec::new(),
+            shading,
+        };
+        if let Shading::FinalGather(gs) = shading {
+            if gs.indirect_samples == 0 {
+                tracer.vertex_indirect = tracer.vertex_gather(solution, gs.hemicube_resolution)?;
+            }
+        }
+        Ok(tracer)
+    }
+
+    /// Indirect irradiance at every mesh vertex (W/m²): a hemicube at the vertex gathers
+    /// the solution's reflected exitance `B − E` of every element it sees. Exact at the
+    /// vertices up to the hemicube's pixels, so interpolating it does not smear shadows
+    /// and corners over neighbouring elements as averaging element values would.
+    fn vertex_gather(&self, solution: &Solution, resolution: usize) -> Result<Vec<(Rgb, bool)>> {
+        let hc = crate::formfactor::hemicube::Hemicube::new(
+            self.scene.geometry(),
+            self.mesh,
+            resolution,
+        )?;
+        let reflected: Vec<Rgb> = solution
+            .radiosity
+            .iter()
+            .zip(&self.mesh.element_face)
+            .map(|(&b, f)| (b - self.exitance[f.index()]).map(|c| c.max(0.0)))
+            .collect();
+        let nv = self.mesh.vertices.len();
+        let mut owner = vec![u32::MAX; nv];
+        for (e, vs) in self.mesh.element_vertices.iter().enumerate() {
+            let k = if self.mesh.element_kind[e] == crate::geometry::ElementKind::Triangle {
+                3
+            } else {
+                4
+            };
+            for &v in &vs[..k] {
+                if owner[v as usize] == u32::MAX {
+                    owner[v as usize] = e as u32;
+                }
+            }
+        }
+        let one = |v: usize| {
+            let e = owner[v];
+            if e == u32::MAX {
+                return (Rgb::ZERO, false);
+            }
+            let e = e as usize;
+            // A hair inside the element: at a concave edge the neighbouring face would be
+            // seen exactly edge-on from the vertex itself, a value that only the vertex
+            // has (the limit from inside the face is what interpolation needs).
+            let x = self.mesh.vertices[v];
+            let x = x + (self.mesh.element_centroid[e] - x) * 1e-4;
+            let (h, back) = hc.gather_at(
+                x,
+                self.mesh.element_normal[e],
+                self.mesh.element_face[e],
+                v as u64,
+                &reflected,
+            );
+            (h, back <= MAX_BACK)
+        };
+        #[cfg(feature = "parallel")]
+        let out: Vec<(Rgb, bool)> = {
+            use rayon::prelude::*;
+            (0..nv).into_par_iter().map(one).collect()
+        };
+        #[cfg(not(feature = "parallel"))]
+        let out: Vec<(Rgb, bool)> = (0..nv).map(one).collect();
+        Ok(out)
+    }
+
+    /// Skip rule for rays leaving face `f` (and its twin).
+    #[inline]
+    fn skips(&self, f: u32, g: u32) -> impl Fn(u32) -> bool + '_ {
+        let twin = |x: u32| {
+            if x == NONE {
+                NONE
+            } else {
+                self.twin[x as usize]
+            }
+        };
+        let (tf, tg) = (twin(f), twin(g));
+        move |p| {
+            let h = self.tri_face[p as usize];
+            h == f || h == tf || h == g || h == tg
+        }
+    }
+
+    /// The face a ray hits and the side it sees: `(key, point)`, key a face id whose
+    /// front the ray sees, [`BACK`] or [`NONE`].
+    fn hit(&self, ray: &Ray, skip_face: u32) -> (u32, Vec3) {
+        let g = self.scene.geometry();
+        let skip = self.skips(skip_face, skip_face);
+        let Some(h) = self.bvh.closest_hit(ray, 0.0, f64::INFINITY, skip) else {
+            return (NONE, Vec3::ZERO);
+        };
+        let f = self.tri_face[h.prim as usize];
+        let face = &g.faces[f as usize];
+        let p0 = g.positions[face.indices()[0] as usize];
+        let dn = ray.direction.dot(face.normal);
+        let t = if dn != 0.0 {
+            (p0 - ray.origin).dot(face.normal) / dn
+        } else {
+            0.0
+        };
+        let p = ray.at(t);
+        if dn < 0.0 {
+            (f, p)
+        } else if self.twin[f as usize] != NONE {
+            (self.twin[f as usize], p)
+        } else {
+            (BACK, p)
+        }
+    }
+
+    /// Radiosity interpolated at point `x` of face `f`, W/m².
+    fn radiosity_at(&self, f: u32, x: Vec3) -> Rgb {
+        interpolate(self.mesh, &self.vertex_radiosity, f, x)
+    }
+
+    /// Direct irradiance at `x` on face `f` from the emitting faces, W/m².
+    fn direct(&self, f: u32, x: Vec3, k: usize, seed: u64) -> Rgb {
+        let g = self.scene.geometry();
+        let n = g.faces[f as usize].normal;
+        let mut clipped = Vec::with_capacity(8);
+        let mut h = Rgb::ZERO;
+        for (ei, em) in self.emitters.iter().enumerate() {
+            if em.face == f || em.face == self.twin[f as usize] {
+                continue;
+            }
+            // Emitters radiate from their front only.
+            if (x - em.points[0]).dot(em.normal) <= 0.0 {
+                continue;
+            }
+            clip_to_halfspace(&em.points, x, n, &mut clipped);
+            if clipped.len() < 3 {
+                continue;
+            }
+            let ff = crate::formfactor::analytic::point_to_polygon(x, n, &clipped);
+            if !(ff > 0.0) {
+                continue;
+            }
+            let skip = self.skips(f, em.face);
+            let (mut wsum, mut vis) = (0.0, 0.0);
+            for i in 0..k {
+                for j in 0..k {
+                    let r = mix64(seed ^ ((ei as u64) << 40) ^ ((i * k + j) as u64) << 20);
+                    let u = (i as f64 + unit(r)) / k as f64;
+                    let v = (j as f64 + unit(mix64(r))) / k as f64;
+                    let y = point_at(&em.points, u, v);
+                    let d = y - x;
+                    let r2 = d.length_squared();
+                    let w = (d.dot(n) * -d.dot(em.normal)).max(0.0) / (r2 * r2);
+                    if !(w > 0.0) {
+                        continue;
+                    }
+                    wsum += w;
+                    if !self.bvh.occluded(&Ray::new(x, d), 1e-9, 1.0 - 1e-9, &skip) {
+                        vis += w;
+                    }
+                }
+            }
+            let v = if wsum > 0.0 { vis / wsum } else { 1.0 };
+            h += em.exitance * (ff * v);
+        }
+        h
+    }
+
+    /// Indirect irradiance at `x` on face `f`, W/m².
+    fn indirect(&self, f: u32, x: Vec3, k: usize, seed: u64) -> Rgb {
+        if k == 0 {
+            // Interpolate over the valid vertices only: a vertex under an object standing
+            // on the face (or above a light hanging just below it) sees the objects' backs,
+            // and its value would darken the visible surface around it.
+            let loc = self.mesh.locate(FaceId(f), x);
+            let (mut sum, mut wsum, mut all) = (Rgb::ZERO, 0.0, Rgb::ZERO);
+            for k in 0..4 {
+                let w = loc.weights[k];
+                if w != 0.0 {
+                    let (h, valid) = self.vertex_indirect[loc.vertices[k] as usize];
+                    all += h * w;
+                    if valid {
+                        sum += h * w;
+                        wsum += w;
+                    }
+                }
+            }
+            return if wsum > 1e-6 { sum / wsum } else { all };
+        }
+        let n = self.scene.geometry().faces[f as usize].normal;
+        let (t, b) = basis(n);
+        let mut sum = Rgb::ZERO;
+        for i in 0..k {
+            for j in 0..k {
+                let r = mix64(seed ^ 0x5bd1e995 ^ ((i * k + j) as u64) << 24);
+                let u = (i as f64 + unit(r)) / k as f64;
+                let v = (j as f64 + unit(mix64(r))) / k as f64;
+                let (s, phi) = (u.sqrt(), 2.0 * PI * v);
+                let d = t * (s * phi.cos()) + b * (s * phi.sin()) + n * (1.0 - u).max(0.0).sqrt();
+                let (key, y) = self.hit(&Ray::new(x, d), f);
+                if key < BACK {
+                    sum += self.radiosity_at(key, y) - self.exitance[key as usize];
+                }
+            }
+        }
+        sum / (k * k) as f64
+    }
+
+    /// Radiance leaving the front of face `f` at `x`, W/(m² sr).
+    fn shade(&self, f: u32, x: Vec3, seed: u64) -> Rgb {
+        match self.shading {
+            Shading::Smooth => self.radiosity_at(f, x) / PI,
+            Shading::FinalGather(gs) => {
+                let h = self.direct(f, x, gs.shadow_samples, seed)
+                    + self.indirect(f, x, gs.indirect_samples, seed);
+                (self.exitance[f as usize] + self.reflectance[f as usize].mul_rgb(h)) / PI
+            }
+        }
+    }
+
+    /// Radiance for a hit key.
+    fn shade_key(&self, key: u32, x: Vec3, seed: u64) -> Rgb {
+        if key >= BACK {
+            Rgb::ZERO
+        } else {
+            self.shade(key, x, seed)
+        }
+    }
+
+    /// Trace the view of `camera`.
+    pub fn render(&self, camera: &Camera, settings: &TraceSettings) -> Image {
+        let (w, h) = (settings.image.width, settings.image.height);
+        let tx = (camera.fov_degrees.to_radians() * 0.5).tan();
+        let ty = tx * h as f64 / w as f64;
+        let view = View {
+            camera,
+            tx,
+            ty,
+            width: w as f64,
+            height: h as f64,
+        };
+        let projected = self.project_emitters(&view);
+        let row = |(py, out): (usize, &mut [Rgb])| {
+            for (px, o) in out.iter_mut().enumerate() {
+                *o = self.pixel(&view, &projected, settings, px, py);
+            }
+        };
+        let mut pixels = vec![Rgb::ZERO; w * h];
+        #[cfg(feature = "parallel")]
+        {
+            use rayon::prelude::*;
+            pixels.par_chunks_mut(w).enumerate().for_each(row);
+        }
+        #[cfg(not(feature = "parallel"))]
+        pixels.chunks_mut(w).enumerate().for_each(row);
+        Image {
+            width: w,
+            height: h,
+            pixels,
+        }
+    }
+
+    /// Front-facing emitters projected to pixel coordinates (x right, y down).
+    fn project_emitters(&self, view: &View) -> Vec<Projected> {
+        let cam = view.camera;
+        let near = 1e-9 * self.scene.bounds().diagonal().max(1e-300);
+        let mut out = Vec::new();
+        let mut vs = Vec::new();
+        let mut clipped = Vec::new();
+        for em in &self.emitters {
+            if (cam.eye - em.points[0]).dot(em.normal) <= 0.0 {
+                continue;
+            }
+            vs.clear();
+            vs.extend(em.points.iter().map(|&p| {
+                let d = p - cam.eye;
+                Vec3::new(d.dot(cam.right), d.dot(cam.up), d.dot(cam.forward))
+            }));
+            clip_to_halfspace(&vs, Vec3::new(0.0, 0.0, near), Vec3::Z, &mut clipped);
+            if clipped.len() < 3 {
+                continue;
+            }
+            let poly: Vec<[f64; 2]> = clipped
+                .iter()
+                .map(|p| {
+                    [
+                        (p.x / p.z + view.tx) / (2.0 * view.tx) * view.width,
+                        (view.ty - p.y / p.z) / (2.0 * view.ty) * view.height,
+                    ]
+                })
+                .collect();
+            let mut lo = [f64::INFINITY; 2];
+            let mut hi = [f64::NEG_INFINITY; 2];
+            for p in &poly {
+                for c in 0..2 {
+                    lo[c] = lo[c].min(p[c]);
+                    hi[c] = hi[c].max(p[c]);
+                }
+            }
+            let sign = if area2(&poly) >= 0.0 { 1.0 } else { -1.0 };
+            out.push(Projected {
+                face: em.face,
+                poly,
+                lo,
+                hi,
+                sign,
+            });
+        }
+        out
+    }
+
+    fn pixel(
+        &self,
+        view: &View,
+        projected: &[Projected],
+        settings: &TraceSettings,
+        px: usize,
+        py: usize,
+    ) -> Rgb {
+        let seed = mix64(((py as u64) << 32) | px as u64);
+        // Emitters whose projection meets this pixel, and their exact coverage.
+        let mut cover: Vec<(usize, f64)> = Vec::new();
+        let mut edge = false;
+        for (i, p) in projected.iter().enumerate() {
+            if p.hi[0] <= px as f64
+                || p.lo[0] >= (px + 1) as f64
+                || p.hi[1] <= py as f64
+                || p.lo[1] >= (py + 1) as f64
+            {
+                continue;
+            }
+            let a = clip_area(&p.poly, px as f64, py as f64);
+            if a > 0.0 {
+                cover.push((i, a));
+                if a < 1.0 - 1e-12 {
+                    edge = true;
+                }
+            }
+        }
+        let s = settings.image.samples;
+        if !edge {
+            let mut first = NONE;
+            let mut sum = Vec3::ZERO;
+            let mut same = true;
+            for k in 0..s * s {
+                let (sx, sy) = ((k % s) as f64 + 0.5, (k / s) as f64 + 0.5);
+                let ray = view.ray(px as f64 + sx / s as f64, py as f64 + sy / s as f64);
+                let (key, p) = self.hit(&ray, NONE);
+                if k == 0 {
+                    first = key;
+                } else if key != first {
+                    same = false;
+                    break;
+                }
+                sum += p;
+            }
+            if same {
+                return self.shade_key(first, sum / (s * s) as f64, seed);
+            }
+        }
+        // Edge pixel: finer samples, one shading per face seen.
+        let e = settings.edge_samples;
+        let mut groups: Vec<(u32, usize, Vec3)> = Vec::new();
+        let mut inside = vec![0usize; cover.len()];
+        for k in 0..e * e {
+            let (sx, sy) = (
+                px as f64 + ((k % e) as f64 + 0.5) / e as f64,
+                py as f64 + ((k / e) as f64 + 0.5) / e as f64,
+            );
+            for (c, &(i, _)) in cover.iter().enumerate() {
+                if projected[i].contains(sx, sy) {
+                    inside[c] += 1;
+                }
+            }
+            let (key, p) = self.hit(&view.ray(sx, sy), NONE);
+            match groups.iter_mut().find(|g| g.0 == key) {
+                Some(g) => {
+                    g.1 += 1;
+                    g.2 += p;
+                }
+                None => groups.push((key, 1, p)),
+            }
+        }
+        let mut value = Rgb::ZERO;
+        let mut covered = 0.0;
+        for (c, &(i, a)) in cover.iter().enumerate() {
+            let face = projected[i].face;
+            let hits = groups.iter().find(|g| g.0 == face);
+            let (w, x) = match hits {
+                Some(g) if inside[c] > 0 => (
+                    a * (g.1 as f64 / inside[c] as f64).min(1.0),
+                    g.2 / g.1 as f64,
+                ),
+                Some(g) => (a, g.2 / g.1 as f64),
+                None if inside[c] == 0 => {
+                    // A sliver no sample reached: shade at its centroid, assumed visible.
+                    let poly = clip_poly(&projected[i].poly, px as f64, py as f64);
+                    let (cx, cy) = centroid(&poly);
+                    let (key, p) = self.hit(&view.ray(cx, cy), NONE);
+                    if key == face {
+                        (a, p)
+                    } else {
+                        (0.0, Vec3::ZERO)
+                    }
+                }
+                None => (0.0, Vec3::ZERO),
+            };
+            if w > 0.0 {
+                value += self.shade(face, x, seed) * w;
+                covered += w;
+            }
+        }
+        let analytic = |key: u32| cover.iter().any(|&(i, _)| projected[i].face == key);
+        let rest: usize = groups.iter().filter(|g| !analytic(g.0)).map(|g| g.1).sum();
+        let remaining = (1.0 - covered).max(0.0);
+        if rest > 0 {
+            for g in groups.iter().filter(|g| !analytic(g.0)) {
+                let w = remaining * g.1 as f64 / rest as f64;
+                value += self.shade_key(g.0, g.2 / g.1 as f64, seed) * w;
+            }
+        } else if remaining > 1e-9 {
+            // The part outside the emitters was missed by every sample: look for points
+            // there on a finer grid (no rays needed to test them) and trace a few.
+            let m = 32;
+            let outside: Vec<(f64, f64)> = (0..m * m)
+                .map(|k| {
+                    (
+                        px as f64 + ((k % m) as f64 + 0.5) / m as f64,
+                        py as f64 + ((k / m) as f64 + 0.5) / m as f64,
+                    )
+                })
+                .filter(|&(sx, sy)| !cover.iter().any(|&(i, _)| projected[i].contains(sx, sy)))
+                .collect();
+            let step = outside.len().div_ceil(16).max(1);
+            let mut found: Vec<(u32, usize, Vec3)> = Vec::new();
+            let mut n = 0usize;
+            for &(sx, sy) in outside.iter().step_by(step) {
+                let (key, p) = self.hit(&view.ray(sx, sy), NONE);
+                match found.iter_mut().find(|g| g.0 == key) {
+                    Some(g) => {
+                        g.1 += 1;
+                        g.2 += p;
+                    }
+                    None => found.push((key, 1, p)),
+                }
+                n += 1;
+            }
+            // (With none found the rest is under 1/1024 of the pixel and left dark.)
+            for g in &found {
+                let w = remaining * g.1 as f64 / n as f64;
+                value += self.shade_key(g.0, g.2 / g.1 as f64, seed) * w;
+            }
+        }
+        value
+    }
+}
+
+/// Interpolate per-vertex values at point `x` of face `f`.
+fn interpolate(mesh: &Mesh, vertex: &[Rgb], f: u32, x: Vec3) -> Rgb {
+    let loc = mesh.locate(FaceId(f), x);
+    let mut b = Rgb::ZERO;
+    for k in 0..4 {
+        if loc.weights[k] != 0.0 {
+            b += vertex[loc.vertices[k] as usize] * loc.weights[k];
+        }
+    }
+    b
+}
+
+/// A uniform number in [0, 1) from a hash.
+#[inline]
+fn unit(r: u64) -> f64 {
+    (r >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
+struct View<'c> {
+    camera: &'c Camera,
+    tx: f64,
+    ty: f64,
+    width: f64,
+    height: f64,
+}
+
+impl View<'_> {
+    /// The primary ray through pixel coordinates (x right, y down, pixel units).
+    fn ray(&self, x: f64, y: f64) -> Ray {
+        let c = self.camera;
+        let ix = -self.tx + x * 2.0 * self.tx / self.width;
+        let iy = self.ty - y * 2.0 * self.ty / self.height;
+        Ray::new(c.eye, c.forward + c.right * ix + c.up * iy)
+    }
+}
+
+struct Projected {
+    face: u32,
+    poly: Vec<[f64; 2]>,
+    lo: [f64; 2],
+    hi: [f64; 2],
+    /// Orientation of `poly` (+1 counter-clockwise in x-right, y-down coordinates).
+    sign: f64,
+}
+
+impl Projected {
+    fn contains(&self, x: f64, y: f64) -> bool {
+        let n = self.poly.len();
+        (0..n).all(|i| {
+            let a = self.poly[i];
+            let b = self.poly[(i + 1) % n];
+            ((b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0])) * self.sign >= 0.0
+        })
+    }
+}
+
+/// Twice the signed area of a 2D polygon.
+fn area2(p: &[[f64; 2]]) -> f64 {
+    let n = p.len();
+    (0..n)
+        .map(|i| {
+            let (a, b) = (p[i], p[(i + 1) % n]);
+            a[0] * b[1] - a[1] * b[0]
+        })
+        .sum()
+}
+
+/// A convex polygon clipped to the pixel square `[x, x+1] × [y, y+1]`.
+fn clip_poly(poly: &[[f64; 2]], x: f64, y: f64) -> Vec<[f64; 2]> {
+    let mut cur = poly.to_vec();
+    let mut next = Vec::with_capacity(cur.len() + 4);
+    // (axis, bound, keep >= bound?)
+    for (axis, bound, keep_above) in [
+        (0, x, true),
+        (0, x + 1.0, false),
+        (1, y, true),
+        (1, y + 1.0, false),
+    ] {
+        next.clear();
+        let n = cur.len();
+        for i in 0..n {
+            let a = cur[i];
+            let b = cur[(i + 1) % n];
+            let da = if keep_above {
+                a[axis] - bound
+            } else {
+                bound - a[axis]
+            };
+            let db = if keep_above {
+                b[axis] - bound
+            } else {
+                bound - b[axis]
+            };
+            if da >= 0.0 {
+                next.push(a);
+            }
+            if (da >= 0.0) != (db >= 0.0) {
+                let t = da / (da - db);
+                next.push([a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t]);
+            }
+        }
+        std::mem::swap(&mut cur, &mut next);
+        if cur.len() < 3 {
+            return Vec::new();
+        }
+    }
+    cur
+}
+
+/// Area of a convex polygon inside the unit pixel at (x, y), in pixels (0..=1).
+fn clip_area(poly: &[[f64; 2]], x: f64, y: f64) -> f64 {
+    let c = clip_poly(poly, x, y);
+    if c.len() < 3 {
+        0.0
+    } else {
+        (0.5 * area2(&c).abs()).min(1.0)
+    }
+}
+
+/// Vertex mean of a polygon (inside it, for a convex one).
+fn centroid(p: &[[f64; 2]]) -> (f64, f64) {
+    let n = p.len().max(1) as f64;
+    (
+        p.iter().map(|q| q[0]).sum::<f64>() / n,
+        p.iter().map(|q| q[1]).sum::<f64>() / n,
+    )
+}

@@ -1,0 +1,280 @@
+//! The ray tracer over a solution: radiance units, exact emitter coverage, the final
+//! gather's direct term against a closed form, the furnace, and determinism.
+
+mod common;
+
+use common::{closed_cube, quads};
+use radiosity::geometry::{Mesh, MeshSettings};
+use radiosity::render::raytrace::{GatherSettings, Shading, TraceSettings, Tracer};
+use radiosity::render::{render, RenderSettings};
+use radiosity::scene::{cornell_box, Camera, Scene};
+use radiosity::solve::Solution;
+use radiosity::{Rgb, Vec3};
+use std::f64::consts::PI;
+
+fn uniform(mesh: &Mesh, b: Rgb, h: Rgb) -> Solution {
+    Solution {
+        radiosity: vec![b; mesh.len()],
+        irradiance: vec![h; mesh.len()],
+    }
+}
+
+fn gather() -> Shading {
+    Shading::FinalGather(GatherSettings::default())
+}
+
+fn settings(w: usize, h: usize, samples: usize, shading: Shading) -> TraceSettings {
+    TraceSettings::new(RenderSettings::new(w, h, samples).unwrap(), 16, shading).unwrap()
+}
+
+#[test]
+fn traced_pixels_hold_b_over_pi_with_no_cracks_inside_the_cornell_box() {
+    let scene = cornell_box();
+    let mesh = Mesh::build(scene.geometry(), MeshSettings::TargetElements(500)).unwrap();
+    let sol = uniform(&mesh, Rgb::ONE, Rgb::ZERO);
+    let tracer = Tracer::new(&scene, &mesh, &sol, Shading::Smooth).unwrap();
+    // Looking into corners and across the light's edges: every pixel, edge pixels
+    // included, is a weighted mean whose weights sum to 1.
+    for (eye, target) in [
+        (Vec3::new(0.15, 0.4, 0.15), Vec3::new(0.0, 0.5488, 0.5592)),
+        (Vec3::new(0.3, 0.5, 0.28), Vec3::new(0.278, 0.5488, 0.28)),
+    ] {
+        let cam = Camera::look_at(eye, target, Vec3::Y, 70.0).unwrap();
+        let img = tracer.render(&cam, &settings(64, 48, 2, Shading::Smooth));
+        for (k, p) in img.pixels.iter().enumerate() {
+            assert!(
+                (p.0[1] - 1.0 / PI).abs() < 1e-9,
+                "pixel {k} looking at {target}: {p:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn an_emitter_is_covered_exactly_by_its_projected_area() {
+    // A tilted quad seen against nothing: the image sum is its projected area in
+    // pixels times its radiance, to rounding, however its edges cut the pixels.
+    let q = [
+        Vec3::new(-0.31, -0.22, 0.0),
+        Vec3::new(0.27, -0.35, 0.05),
+        Vec3::new(0.36, 0.29, 0.1),
+        Vec3::new(-0.18, 0.33, 0.02),
+    ];
+    let scene = quads(&[(q, Rgb::splat(0.5), Rgb::splat(1.0))]);
+    let mesh = Mesh::build(scene.geometry(), MeshSettings::TargetElements(4)).unwrap();
+    let sol = uniform(&mesh, Rgb::splat(PI), Rgb::ZERO);
+    let tracer = Tracer::new(&scene, &mesh, &sol, Shading::Smooth).unwrap();
+    let cam = Camera::look_at(
+        Vec3::new(0.1, 0.05, 2.0),
+        Vec3::new(0.0, 0.0, 0.0),
+        Vec3::Y,
+        30.0,
+    )
+    .unwrap();
+    let (w, h) = (37, 29);
+    let img = tracer.render(&cam, &settings(w, h, 1, Shading::Smooth));
+    let sum: f64 = img.pixels.iter().map(|p| p.0[0]).sum();
+    // The projected polygon in pixel units.
+    let tx = (cam.fov_degrees.to_radians() / 2.0).tan();
+    let ty = tx * h as f64 / w as f64;
+    let proj: Vec<[f64; 2]> = q
+        .iter()
+        .map(|&p| {
+            let d = p - cam.eye;
+            let (x, y, z) = (d.dot(cam.right), d.dot(cam.up), d.dot(cam.forward));
+            [
+                (x / z + tx) / (2.0 * tx) * w as f64,
+                (ty - y / z) / (2.0 * ty) * h as f64,
+            ]
+        })
+        .collect();
+    let area: f64 = (0..4)
+        .map(|i| {
+            let (a, b) = (proj[i], proj[(i + 1) % 4]);
+            a[0] * b[1] - a[1] * b[0]
+        })
+        .sum::<f64>()
+        .abs()
+        / 2.0;
+    assert!(area > 50.0, "the quad covers {area} pixels");
+    assert!(
+        (sum - area).abs() < 1e-9 * area,
+        "image sum {sum} vs projected area {area} pixels"
+    );
+}
+
+/// A 1 m square emitter facing down at height 1 over a large floor of reflectance 0.5.
+fn lamp_over_floor(with_blocker: bool) -> Scene {
+    let lamp = [
+        Vec3::new(0.0, 1.0, 0.0),
+        Vec3::new(1.0, 1.0, 0.0),
+        Vec3::new(1.0, 1.0, 1.0),
+        Vec3::new(0.0, 1.0, 1.0),
+    ];
+    let floor = [
+        Vec3::new(-3.0, 0.0, -3.0),
+        Vec3::new(-3.0, 0.0, 3.0),
+        Vec3::new(3.0, 0.0, 3.0),
+        Vec3::new(3.0, 0.0, -3.0),
+    ];
+    let mut list = vec![
+        (lamp, Rgb::ZERO, Rgb::new(1.0, 2.0, 3.0)),
+        (floor, Rgb::splat(0.5), Rgb::ZERO),
+    ];
+    if with_blocker {
+        // Black, facing down, between the floor's origin and the whole lamp.
+        list.push((
+            [
+                Vec3::new(-0.5, 0.8, -0.5),
+                Vec3::new(1.5, 0.8, -0.5),
+                Vec3::new(1.5, 0.8, 1.5),
+                Vec3::new(-0.5, 0.8, 1.5),
+            ],
+            Rgb::ZERO,
+            Rgb::ZERO,
+        ));
+    }
+    quads(&list)
+}
+
+/// Radiance of the centre pixel of a view of the floor's origin, from a camera below the
+/// lamp, with a solution in which the floor reflects nothing back to the lamp (B − E = 0
+/// on the lamp), so the floor's light is the lamp's direct light only.
+fn floor_origin_radiance(scene: &Scene) -> Rgb {
+    let mesh = Mesh::build(scene.geometry(), MeshSettings::TargetElements(300)).unwrap();
+    let mut b = Vec::with_capacity(mesh.len());
+    for &f in &mesh.element_face {
+        b.push(scene.face_emission(f)); // exitance, W/m²
+    }
+    let sol = Solution {
+        radiosity: b,
+        irradiance: vec![Rgb::ZERO; mesh.len()],
+    };
+    let tracer = Tracer::new(scene, &mesh, &sol, gather()).unwrap();
+    let cam = Camera::look_at(
+        Vec3::new(-1.0, 0.5, -1.2),
+        Vec3::new(0.0, 0.0, 0.0),
+        Vec3::Y,
+        20.0,
+    )
+    .unwrap();
+    let img = tracer.render(&cam, &settings(9, 9, 1, gather()));
+    img.get(4, 4)
+}
+
+#[test]
+fn final_gather_direct_light_matches_howell_b3_under_a_corner() {
+    // Howell B-3: from a point under the corner of a 1 × 1 square at distance 1 the form
+    // factor is 0.1385316060; the floor's radiance is ρ M F / π with M = π L_e.
+    let l = floor_origin_radiance(&lamp_over_floor(false));
+    let f = 0.1385316060;
+    for (c, le) in [1.0, 2.0, 3.0].into_iter().enumerate() {
+        let expected = 0.5 * (PI * le) * f / PI;
+        assert!(
+            (l.0[c] - expected).abs() < 1e-9 * expected,
+            "channel {c}: {} vs {expected}",
+            l.0[c]
+        );
+    }
+}
+
+#[test]
+fn final_gather_shadow_rays_see_a_blocker() {
+    let l = floor_origin_radiance(&lamp_over_floor(true));
+    assert_eq!(l, Rgb::ZERO, "the blocker hides the whole lamp");
+}
+
+#[test]
+fn final_gather_furnace_gives_b_over_pi() {
+    // Closed cube, E = 1 W/m², ρ = 0.5, B = 2: direct 1 (every face emits, Σ F = 1) plus
+    // gathered (B − E) = 1, so L = (1 + 0.5 · 2) / π everywhere.
+    let scene = closed_cube(1.0, Rgb::splat(0.5), Rgb::splat(1.0 / PI));
+    let mesh = Mesh::build(scene.geometry(), MeshSettings::TargetElements(150)).unwrap();
+    let sol = uniform(&mesh, Rgb::splat(2.0), Rgb::splat(2.0));
+    let tracer = Tracer::new(&scene, &mesh, &sol, gather()).unwrap();
+    let cam = Camera::look_at(
+        Vec3::new(0.3, 0.4, 0.2),
+        Vec3::new(1.0, 0.0, 1.0),
+        Vec3::Y,
+        90.0,
+    )
+    .unwrap();
+    let img = tracer.render(&cam, &settings(24, 24, 2, gather()));
+    for (k, p) in img.pixels.iter().enumerate() {
+        assert!(
+            (p.0[0] * PI - 2.0).abs() < 1e-4,
+            "pixel {k}: π L = {} (expected 2)",
+            p.0[0] * PI
+        );
+    }
+}
+
+#[test]
+fn traced_and_rasterized_cornell_box_agree_and_threads_do_not_matter() {
+    let scene = cornell_box();
+    let config = radiosity::pipeline::Config {
+        mesh: MeshSettings::TargetElements(400),
+        form_factors: radiosity::formfactor::Method::Hemicube {
+            resolution: 32,
+            points: 1,
+            near_field: 0.0,
+        },
+        ..Default::default()
+    };
+    let out = radiosity::pipeline::solve(&scene, &config, &radiosity::pipeline::Silent).unwrap();
+    let cam = scene.cameras()[0].clone();
+    let rs = RenderSettings::new(96, 96, 3).unwrap();
+    let raster = render(
+        scene.geometry(),
+        &out.mesh,
+        &out.mesh.vertex_values(&out.solution.radiosity),
+        &cam,
+        &rs,
+    );
+    let smooth = Tracer::new(&scene, &out.mesh, &out.solution, Shading::Smooth)
+        .unwrap()
+        .render(&cam, &TraceSettings::new(rs, 16, Shading::Smooth).unwrap());
+    let mean = |img: &radiosity::render::Image| {
+        img.pixels.iter().map(|p| p.sum()).sum::<f64>() / img.pixels.len() as f64
+    };
+    // Away from edges (where the two anti-alias differently) the pixels agree.
+    let close = raster
+        .pixels
+        .iter()
+        .zip(&smooth.pixels)
+        .filter(|(a, b)| (**a - **b).abs().max_channel() <= 0.01 * a.max_channel() + 1e-12)
+        .count();
+    assert!(
+        close as f64 > 0.9 * raster.pixels.len() as f64,
+        "only {close} of {} pixels agree within 1 %",
+        raster.pixels.len()
+    );
+    assert!(
+        (mean(&smooth) / mean(&raster) - 1.0).abs() < 0.01,
+        "means: rasterized {}, traced {}",
+        mean(&raster),
+        mean(&smooth)
+    );
+    // The final gather, on one thread and on two: the same bits.
+    let ts = TraceSettings::new(rs, 8, gather()).unwrap();
+    let run = |threads| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| {
+                Tracer::new(&scene, &out.mesh, &out.solution, gather())
+                    .unwrap()
+                    .render(&cam, &ts)
+            })
+    };
+    let (one, two) = (run(1), run(2));
+    assert_eq!(one, two);
+    // And it conserves the picture's overall level (the gather re-derives the direct
+    // light exactly, the rest comes from the same solution).
+    let (m_raster, m_gather) = (mean(&raster), mean(&one));
+    assert!(
+        (m_gather / m_raster - 1.0).abs() < 0.05,
+        "means: rasterized {m_raster}, gathered {m_gather}"
+    );
+}
