@@ -965,6 +965,7 @@ impl<'a> Loader<'a, '_> {
                 emission: Rgb::ZERO,
                 two_sided: false,
                 source: loc(self.file),
+                specular: Default::default(),
             })?;
             self.default_material = Some(m);
             return Ok(m);
@@ -1058,6 +1059,7 @@ impl<'a> Loader<'a, '_> {
             emission,
             two_sided: material.double_sided,
             source: loc(self.file),
+            specular: Default::default(),
         })?;
         self.materials.insert(index, m);
         Ok(m)

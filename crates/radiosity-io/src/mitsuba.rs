@@ -85,7 +85,9 @@ use quick_xml::encoding::Decoder;
 use quick_xml::events::{BytesStart, Event};
 use quick_xml::Reader;
 use radiosity::geometry::polygon;
-use radiosity::scene::{CameraDesc, FaceDesc, MaterialDesc, ObjectDesc, SceneDesc, Warning};
+use radiosity::scene::{
+    CameraDesc, FaceDesc, MaterialDesc, ObjectDesc, SceneDesc, Specular, Warning,
+};
 use radiosity::{Error, ErrorKind, Result, Rgb, SourceLoc, Vec3};
 use std::collections::HashMap;
 use std::path::Path;
@@ -565,6 +567,7 @@ struct Bsdf {
     name: String,
     reflectance: Rgb,
     two_sided: bool,
+    specular: Specular,
     source: SourceLoc,
 }
 
@@ -1723,6 +1726,7 @@ impl Loader<'_> {
             name: "default".into(),
             reflectance: Rgb::splat(GREY),
             two_sided: false,
+            specular: Specular::None,
             source,
         });
         self.default_bsdf = Some(b);
@@ -1760,6 +1764,7 @@ impl Loader<'_> {
             reflectance: bs.reflectance,
             emission,
             two_sided: bs.two_sided,
+            specular: bs.specular,
             source,
         });
         index
@@ -1885,13 +1890,14 @@ impl Loader<'_> {
         let n = self.count(&ty);
         let id = self.attr(e, "id")?;
         let name = id.clone().unwrap_or_else(|| format!("{ty}_{n}"));
-        let (reflectance, two_sided) = self.bsdf_kind(e, &ty, &name)?;
+        let (reflectance, two_sided, specular) = self.bsdf_kind(e, &ty, &name)?;
         let index = self.bsdfs.len();
         let source = self.loc(e);
         self.bsdfs.push(Bsdf {
             name,
             reflectance,
             two_sided,
+            specular,
             source,
         });
         self.register(e, id.as_deref(), Def::Bsdf(index))?;
@@ -1912,16 +1918,62 @@ impl Loader<'_> {
         Ok(out)
     }
 
-    fn bsdf_kind(&mut self, e: &Elem, ty: &str, name: &str) -> Result<(Rgb, bool)> {
+    fn bsdf_kind(&mut self, e: &Elem, ty: &str, name: &str) -> Result<(Rgb, bool, Specular)> {
         let mut props = self.props(e)?;
         let what = format!("bsdf {} ({})", quote(ty), quote(name));
+        let mut specular = Specular::None;
         let result = match ty {
+            "conductor" | "roughconductor" => {
+                let r = self.colour(&mut props, "specular_reflectance", Rgb::ONE)?;
+                let r = r.map(|c| c.clamp(0.0, 1.0));
+                props.silence();
+                self.warn(
+                    e,
+                    format!(
+                        "{what} becomes an ideal mirror of specular reflectance {} for the ray tracer (the metal's complex index of refraction{} is not modelled); the radiosity solve sees it as black",
+                        rgb_text(r),
+                        if ty == "roughconductor" { " and roughness" } else { "" }
+                    ),
+                );
+                specular = Specular::Mirror { reflectance: r };
+                (Rgb::ZERO, false)
+            }
+            "dielectric" | "roughdielectric" | "thindielectric" => {
+                let int = self.ior(&mut props, "int_ior", 1.5046)?;
+                let ext = self.ior(&mut props, "ext_ior", 1.000277)?;
+                props.silence();
+                if ty != "dielectric" {
+                    self.warn(
+                        e,
+                        format!(
+                            "{what} is traced as a smooth dielectric ({})",
+                            if ty == "thindielectric" {
+                                "a thin sheet is refracted as a thick interface"
+                            } else {
+                                "its roughness is ignored"
+                            }
+                        ),
+                    );
+                }
+                self.warn(
+                    e,
+                    format!(
+                        "{what}: glass is traced by the ray tracer (index of refraction {}); the radiosity solve sees it as an opaque black surface",
+                        num(int / ext)
+                    ),
+                );
+                specular = Specular::Dielectric { ior: int / ext };
+                (Rgb::ZERO, false)
+            }
             "diffuse" => (
                 self.colour(&mut props, "reflectance", Rgb::splat(GREY))?,
                 false,
             ),
             "twosided" => {
                 let inner = self.nested_bsdfs(&mut props)?;
+                if let Some(front) = inner.first() {
+                    specular = front.specular;
+                }
                 match inner.as_slice() {
                     [front] => (front.reflectance, true),
                     [front, back] => {
@@ -2010,6 +2062,7 @@ impl Loader<'_> {
                         quote(&b.name)
                     ),
                 );
+                specular = b.specular;
                 (b.reflectance, b.two_sided)
             }
             _ => {
@@ -2025,7 +2078,32 @@ impl Loader<'_> {
             }
         };
         self.finish(props);
-        Ok(result)
+        Ok((result.0, result.1, specular))
+    }
+
+    /// An index of refraction given as a number or as one of Mitsuba's named media.
+    fn ior(&mut self, props: &mut Props<'_>, name: &str, default: f64) -> Result<f64> {
+        if let Ok(Some(v)) = props.float(name) {
+            return Ok(v);
+        }
+        match props.string(name)? {
+            None => Ok(default),
+            Some(n) => match n.as_str() {
+                "vacuum" => Ok(1.0),
+                "air" => Ok(1.000277),
+                "water" => Ok(1.3330),
+                "acrylic glass" => Ok(1.49),
+                "bk7" => Ok(1.5046),
+                "fused quartz" => Ok(1.458),
+                "diamond" => Ok(2.419),
+                "polypropylene" => Ok(1.49),
+                "sapphire" => Ok(1.77),
+                _ => Err(Error::new(
+                    ErrorKind::Parse,
+                    format!("unknown index of refraction name '{n}' for {name}"),
+                )),
+            },
+        }
     }
 
     fn texture(&mut self, e: &Elem) -> Result<Texture> {
@@ -3484,11 +3562,15 @@ mod tests {
         .unwrap();
         let w = warnings(&d, "roughconductor");
         assert_eq!(w.len(), 1, "{:?}", d.warnings);
-        assert!(w[0].message.contains("0.5 grey"), "{}", w[0]);
+        assert!(w[0].message.contains("ideal mirror"), "{}", w[0]);
         assert_eq!(w[0].location.as_ref().unwrap().line, 2);
+        let metal = material(&d, object(&d, "metal"));
+        assert_eq!(metal.reflectance, Rgb::ZERO);
         assert_eq!(
-            material(&d, object(&d, "metal")).reflectance,
-            Rgb::splat(0.5)
+            metal.specular,
+            Specular::Mirror {
+                reflectance: Rgb::ONE
+            }
         );
         assert!(
             warnings(&d, "\"material\"").is_empty(),
@@ -3506,7 +3588,11 @@ mod tests {
         assert_eq!(warnings(&d, "dielectric").len(), 1);
         let glass = material(&d, object(&d, "glass"));
         assert!(glass.two_sided);
-        assert_eq!(glass.reflectance, Rgb::splat(0.5));
+        assert_eq!(glass.reflectance, Rgb::ZERO);
+        let Specular::Dielectric { ior } = glass.specular else {
+            panic!("{:?}", glass.specular)
+        };
+        assert!((ior - 1.5046 / 1.000277).abs() < 1e-12, "{ior}");
 
         assert_eq!(warnings(&d, "blendbsdf").len(), 1);
         assert!((material(&d, object(&d, "blend")).reflectance.0[0] - 0.7).abs() < 1e-12);

@@ -18,7 +18,7 @@
 //! Every [`Error`] has `location: Some(SourceLoc { file, line })` with `line ≥ 1`, and
 //! every warning has a location too. Nothing here panics on any input.
 
-use radiosity::scene::{FaceDesc, MaterialDesc, ObjectDesc, SceneDesc, Warning};
+use radiosity::scene::{FaceDesc, MaterialDesc, ObjectDesc, SceneDesc, Specular, Warning};
 use radiosity::{Error, ErrorKind, Result, Rgb, SourceLoc, Vec3};
 use std::collections::{HashMap, HashSet};
 use std::path::Path;
@@ -145,9 +145,12 @@ pub fn parse_mtl(
                     emission: Rgb::ZERO,
                     two_sided: false,
                     source: at(),
+                    specular: Default::default(),
                 },
                 has_kd: false,
-                ks_warned: false,
+                ks: None,
+                ni: None,
+                illum: None,
             });
             continue;
         }
@@ -179,21 +182,15 @@ pub fn parse_mtl(
                 }
             }
             "ks" => {
-                if !colour(tokens, key, at)?.is_zero() && !m.ks_warned {
-                    m.ks_warned = true;
-                    warnings.push(warning(
-                        at(),
-                        format!(
-                            "material {}: specular reflection (Ks) is ignored; the material \
-                             is treated as diffuse",
-                            show(&m.desc.name)
-                        ),
-                    ));
+                let ks = colour(tokens, key, at)?;
+                if !ks.is_zero() && m.ks.is_none() {
+                    m.ks = Some((ks, at()));
                 }
             }
+            "ni" => m.ni = Some(number(tokens, key, at)?),
+            "illum" => m.illum = Some(number(tokens, key, at)? as i64),
             "two_sided" | "twosided" => m.desc.two_sided = flag(rest_of_line(&text, key), key, at)?,
-            "ns" | "ni" | "d" | "tr" | "tf" | "illum" | "sharpness" | "bump" | "disp" | "decal"
-            | "refl" => {}
+            "ns" | "d" | "tr" | "tf" | "sharpness" | "bump" | "disp" | "decal" | "refl" => {}
             k if k.starts_with("map_") => {}
             _ => warnings.push(warning(
                 at(),
@@ -211,11 +208,66 @@ pub fn parse_mtl(
 struct MtlMaterial {
     desc: MaterialDesc,
     has_kd: bool,
-    ks_warned: bool,
+    /// The first non-zero Ks and where it was.
+    ks: Option<(Rgb, SourceLoc)>,
+    /// Ni, the index of refraction.
+    ni: Option<f64>,
+    /// The illumination model.
+    illum: Option<i64>,
 }
 
 impl MtlMaterial {
-    fn finish(self, materials: &mut Vec<MaterialDesc>, warnings: &mut Vec<Warning>) {
+    fn finish(mut self, materials: &mut Vec<MaterialDesc>, warnings: &mut Vec<Warning>) {
+        let name = show(&self.desc.name);
+        match self.illum {
+            // Reflection with ray tracing on (3), with Fresnel (5): a mirror of Ks.
+            Some(3) | Some(5) => {
+                let ks = self
+                    .ks
+                    .as_ref()
+                    .map_or(Rgb::ONE, |k| k.0)
+                    .map(|c| c.clamp(0.0, 1.0));
+                let room = 1.0 - self.desc.reflectance.max_channel();
+                let scale = if ks.max_channel() > room {
+                    warnings.push(warning(
+                        self.desc.source.clone(),
+                        format!(
+                            "material {name}: Kd + Ks exceeds 1; Ks is scaled down to {:.4} of its value so that the surface does not create energy",
+                            room / ks.max_channel()
+                        ),
+                    ));
+                    room / ks.max_channel()
+                } else {
+                    1.0
+                };
+                self.desc.specular = Specular::Mirror {
+                    reflectance: ks * scale,
+                };
+            }
+            // Glass (4, 6, 7, 9): a smooth dielectric of index Ni.
+            Some(4) | Some(6) | Some(7) | Some(9) => {
+                let ior = self.ni.filter(|&n| n > 0.0 && n.is_finite()).unwrap_or(1.5);
+                warnings.push(warning(
+                    self.desc.source.clone(),
+                    format!(
+                        "material {name}: illum {} is traced as glass of index {ior} by the ray tracer; the radiosity solve sees it as an opaque black surface",
+                        self.illum.unwrap_or_default()
+                    ),
+                ));
+                self.desc.reflectance = Rgb::ZERO;
+                self.desc.specular = Specular::Dielectric { ior };
+            }
+            _ => {
+                if let Some((_, at)) = &self.ks {
+                    warnings.push(warning(
+                        at.clone(),
+                        format!(
+                            "material {name}: specular reflection (Ks) is ignored; the material is treated as diffuse (illum 3 makes it a mirror, 4 or 7 glass)"
+                        ),
+                    ));
+                }
+            }
+        }
         if !self.has_kd {
             warnings.push(warning(
                 self.desc.source.clone(),
@@ -499,6 +551,7 @@ impl ObjParser<'_> {
             emission: Rgb::ZERO,
             two_sided: false,
             source,
+            specular: Default::default(),
         });
         self.default_material = Some(index);
         Ok(index)
@@ -575,6 +628,36 @@ fn mtl_display_name(obj_file: &str, name: &str) -> String {
         Some(dir) if !dir.as_os_str().is_empty() => dir.join(name).to_string_lossy().into_owned(),
         _ => name.to_owned(),
     }
+}
+
+/// One finite number after a key (`Ni 1.5`, `illum 3`); extra tokens are an error.
+fn number(mut tokens: SplitWhitespace<'_>, key: &str, at: impl Fn() -> SourceLoc) -> Result<f64> {
+    let value = match tokens.next().map(|t| (t, t.parse::<f64>())) {
+        Some((_, Ok(v))) if v.is_finite() => v,
+        Some((t, _)) => {
+            return Err(parse_error(
+                at(),
+                format!("expected a number after {}, found {}", show(key), show(t)),
+            ))
+        }
+        None => {
+            return Err(parse_error(
+                at(),
+                format!("expected a number after {}", show(key)),
+            ))
+        }
+    };
+    if let Some(t) = tokens.next() {
+        return Err(parse_error(
+            at(),
+            format!(
+                "expected one number after {}, found also {}",
+                show(key),
+                show(t)
+            ),
+        ));
+    }
+    Ok(value)
 }
 
 /// `Kd`-style colour: one number (grey) or three, all finite.
@@ -1291,6 +1374,53 @@ two_sided 0
         assert_eq!(lines("unknown material key 'Pr'"), [18]);
         assert_eq!(lines("has no Kd"), [19]);
         assert_eq!(warnings.len(), 4, "{warnings:?}");
+    }
+
+    #[test]
+    fn illum_models_make_mirrors_and_glass() {
+        let (m, warnings) = mtl("\
+newmtl mirror
+Kd 0.1
+Ks 0.5 0.6 0.7
+illum 3
+newmtl bright
+Kd 0.6
+Ks 0.9
+illum 5
+newmtl glass
+Kd 0.2
+Ni 1.33
+illum 7
+newmtl plain
+Kd 0.5
+Ks 0.3
+illum 2
+");
+        assert_eq!(
+            m[0].specular,
+            Specular::Mirror {
+                reflectance: Rgb::new(0.5, 0.6, 0.7)
+            }
+        );
+        assert_eq!(m[0].reflectance, Rgb::splat(0.1));
+        // Kd + Ks may not exceed 1: Ks is scaled to fit, with a warning.
+        let Specular::Mirror { reflectance } = m[1].specular else {
+            panic!("{:?}", m[1].specular)
+        };
+        assert!((reflectance.0[0] - 0.4).abs() < 1e-12, "{reflectance:?}");
+        assert_eq!(m[2].specular, Specular::Dielectric { ior: 1.33 });
+        assert_eq!(m[2].reflectance, Rgb::ZERO);
+        assert!(m[3].specular.is_none());
+        let has = |n: &str| warnings.iter().filter(|w| w.message.contains(n)).count();
+        assert_eq!(has("Kd + Ks exceeds 1"), 1, "{warnings:?}");
+        assert_eq!(has("traced as glass of index 1.33"), 1, "{warnings:?}");
+        assert_eq!(
+            has("specular reflection (Ks) is ignored"),
+            1,
+            "{warnings:?}"
+        );
+        expect_mtl_error("newmtl a\nNi x\n", 2, "expected a number after 'Ni'");
+        expect_mtl_error("newmtl a\nillum 3 4\n", 2, "found also '4'");
     }
 
     #[test]

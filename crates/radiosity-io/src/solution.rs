@@ -27,7 +27,7 @@ use std::io::Write;
 pub const MAGIC: &[u8; 7] = b"RADSOL\0";
 
 /// The format version this build writes and reads.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2; // 2: materials carry a specular part
 
 /// A solved scene: its description, how it was meshed, and the per-element result.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -20,6 +20,7 @@ pub fn quads(quads: &[([Vec3; 4], Rgb, Rgb)]) -> Scene {
             emission: *emit,
             two_sided: false,
             source: SourceLoc::default(),
+            specular: Default::default(),
         });
         d.objects.push(ObjectDesc {
             name: format!("quad{k}"),

@@ -278,3 +278,132 @@ fn traced_and_rasterized_cornell_box_agree_and_threads_do_not_matter() {
         "means: rasterized {m_raster}, gathered {m_gather}"
     );
 }
+
+fn specular_quads(list: &[([Vec3; 4], Rgb, Rgb, radiosity::scene::Specular)]) -> Scene {
+    use radiosity::scene::{FaceDesc, MaterialDesc, ObjectDesc, SceneDesc};
+    let mut d = SceneDesc {
+        metres_per_unit: 1.0,
+        ..Default::default()
+    };
+    for (k, (q, refl, emit, spec)) in list.iter().enumerate() {
+        let base = d.positions.len() as u32;
+        d.positions.extend_from_slice(q);
+        d.materials.push(MaterialDesc {
+            name: format!("m{k}"),
+            reflectance: *refl,
+            emission: *emit,
+            specular: *spec,
+            ..Default::default()
+        });
+        d.objects.push(ObjectDesc {
+            name: format!("q{k}"),
+            faces: vec![FaceDesc {
+                vertices: vec![base, base + 1, base + 2, base + 3],
+                material: k as u32,
+                ..Default::default()
+            }],
+        });
+    }
+    Scene::build(&d).unwrap()
+}
+
+/// Radiance of the centre pixel with the solution B = π × emitted radiance (so an emitter
+/// shows its own radiance, everything else black) and smooth shading.
+fn centre_pixel(scene: &Scene, eye: Vec3, target: Vec3) -> Rgb {
+    let mesh = Mesh::build(scene.geometry(), MeshSettings::TargetElements(20)).unwrap();
+    let b: Vec<Rgb> = mesh
+        .element_face
+        .iter()
+        .map(|&f| scene.face_emission(f))
+        .collect();
+    let sol = Solution {
+        irradiance: vec![Rgb::ZERO; b.len()],
+        radiosity: b,
+    };
+    let tracer = Tracer::new(scene, &mesh, &sol, Shading::Smooth).unwrap();
+    let cam = Camera::look_at(eye, target, Vec3::Y, 10.0).unwrap();
+    tracer
+        .render(&cam, &settings(5, 5, 1, Shading::Smooth))
+        .get(2, 2)
+}
+
+#[test]
+fn a_mirror_reflects_its_reflectance_of_what_it_sees() {
+    use radiosity::scene::Specular;
+    let s = 5.0;
+    let scene = specular_quads(&[
+        // Mirror floor facing up.
+        (
+            [
+                Vec3::new(-s, 0.0, -s),
+                Vec3::new(-s, 0.0, s),
+                Vec3::new(s, 0.0, s),
+                Vec3::new(s, 0.0, -s),
+            ],
+            Rgb::ZERO,
+            Rgb::ZERO,
+            Specular::Mirror {
+                reflectance: Rgb::new(0.8, 0.5, 0.25),
+            },
+        ),
+        // An emitting ceiling facing down, radiance 2 W/(m² sr).
+        (
+            [
+                Vec3::new(-s, 1.0, -s),
+                Vec3::new(s, 1.0, -s),
+                Vec3::new(s, 1.0, s),
+                Vec3::new(-s, 1.0, s),
+            ],
+            Rgb::ZERO,
+            Rgb::splat(2.0),
+            Specular::None,
+        ),
+    ]);
+    let l = centre_pixel(&scene, Vec3::new(0.0, 0.5, 0.3), Vec3::new(0.0, 0.0, 0.0));
+    for (c, r) in [0.8, 0.5, 0.25].into_iter().enumerate() {
+        assert!((l.0[c] - 2.0 * r).abs() < 1e-12, "channel {c}: {l:?}");
+    }
+}
+
+#[test]
+fn a_glass_slab_transmits_one_minus_r_over_one_plus_r_at_normal_incidence() {
+    use radiosity::scene::Specular;
+    // A closed slab of index 1.5 (six one-sided faces, outward normals) between the eye
+    // and a lamp: at normal incidence each surface reflects R = ((n − 1)/(n + 1))², and
+    // with the reflections inside the slab the transmittance is (1 − R)/(1 + R).
+    let glass = Specular::Dielectric { ior: 1.5 };
+    let (a, z0, z1) = (2.0, -0.1, 0.1);
+    let p = |x: f64, y: f64, z: f64| Vec3::new(x, y, z);
+    let mut list = vec![(
+        // Lamp at z = -2 facing +z, radiance 1.
+        [
+            p(-9.0, -9.0, -2.0),
+            p(9.0, -9.0, -2.0),
+            p(9.0, 9.0, -2.0),
+            p(-9.0, 9.0, -2.0),
+        ],
+        Rgb::ZERO,
+        Rgb::ONE,
+        Specular::None,
+    )];
+    for q in [
+        [p(-a, -a, z1), p(a, -a, z1), p(a, a, z1), p(-a, a, z1)], // +z
+        [p(-a, -a, z0), p(-a, a, z0), p(a, a, z0), p(a, -a, z0)], // -z
+        [p(a, -a, z0), p(a, a, z0), p(a, a, z1), p(a, -a, z1)],   // +x
+        [p(-a, -a, z0), p(-a, -a, z1), p(-a, a, z1), p(-a, a, z0)], // -x
+        [p(-a, a, z0), p(-a, a, z1), p(a, a, z1), p(a, a, z0)],   // +y
+        [p(-a, -a, z0), p(a, -a, z0), p(a, -a, z1), p(-a, -a, z1)], // -y
+    ] {
+        list.push((q, Rgb::ZERO, Rgb::ZERO, glass));
+    }
+    let scene = specular_quads(&list);
+    let l = centre_pixel(&scene, p(0.0, 0.0, 3.0), p(0.0, 0.0, 0.0));
+    let r: f64 = (0.5f64 / 2.5).powi(2);
+    let expected = (1.0 - r) / (1.0 + r);
+    // Paths below 1e-4 of throughput are cut: R⁴ = 2.6e-6 of the light is left out.
+    assert!(
+        (l.0[0] - expected).abs() < 1e-5,
+        "transmitted {} vs {expected}",
+        l.0[0]
+    );
+}

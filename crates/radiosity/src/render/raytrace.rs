@@ -44,7 +44,7 @@ use crate::error::{Error, ErrorKind, Result};
 use crate::geometry::polygon::{basis, clip_to_halfspace, point_at};
 use crate::geometry::{FaceId, Mesh};
 use crate::math::{mix64, Rgb, Vec3, PI};
-use crate::scene::{Camera, Scene};
+use crate::scene::{Camera, Scene, Specular};
 use crate::solve::Solution;
 
 /// How hit points are shaded.
@@ -131,6 +131,8 @@ impl TraceSettings {
 }
 
 const NONE: u32 = u32::MAX;
+/// Mirror and glass bounces followed per path.
+const MAX_DEPTH: usize = 8;
 /// A vertex whose hemicube sees the backs of faces over more than this form factor is
 /// buried (inside or under an object) and not used for interpolation.
 const MAX_BACK: f64 = 0.25;
@@ -157,6 +159,8 @@ pub struct Tracer<'a> {
     exitance: Vec<Rgb>,
     /// Per face: diffuse reflectance.
     reflectance: Vec<Rgb>,
+    /// Per face: the specular part traced on top.
+    specular: Vec<Specular>,
     emitters: Vec<Emitter>,
     /// Radiosity per mesh vertex, W/m².
     vertex_radiosity: Vec<Rgb>,
@@ -200,12 +204,14 @@ impl<'a> Tracer<'a> {
         }
         let mut exitance = Vec::with_capacity(nf);
         let mut reflectance = Vec::with_capacity(nf);
+        let mut specular = Vec::with_capacity(nf);
         let mut emitters = Vec::new();
         for (f, face) in g.faces.iter().enumerate() {
             let m = &scene.materials()[scene.face_material(FaceId(f as u32)).index()];
             let e = m.emission * PI;
             exitance.push(e);
             reflectance.push(m.reflectance);
+            specular.push(m.specular);
             if !e.is_zero() {
                 emitters.push(Emitter {
                     face: f as u32,
@@ -228,6 +234,7 @@ impl<'a> Tracer<'a> {
             twin,
             exitance,
             reflectance,
+            specular,
             emitters,
             vertex_radiosity,
             vertex_indirect: Vec::new(),
@@ -318,14 +325,11 @@ impl<'a> Tracer<'a> {
         }
     }
 
-    /// The face a ray hits and the side it sees: `(key, point)`, key a face id whose
-    /// front the ray sees, [`BACK`] or [`NONE`].
-    fn hit(&self, ray: &Ray, skip_face: u32) -> (u32, Vec3) {
+    /// The nearest face a ray hits, the point, and whether the ray sees its front.
+    fn hit_any(&self, ray: &Ray, skip_face: u32) -> Option<(u32, Vec3, bool)> {
         let g = self.scene.geometry();
         let skip = self.skips(skip_face, skip_face);
-        let Some(h) = self.bvh.closest_hit(ray, 0.0, f64::INFINITY, skip) else {
-            return (NONE, Vec3::ZERO);
-        };
+        let h = self.bvh.closest_hit(ray, 0.0, f64::INFINITY, skip)?;
         let f = self.tri_face[h.prim as usize];
         let face = &g.faces[f as usize];
         let p0 = g.positions[face.indices()[0] as usize];
@@ -335,14 +339,102 @@ impl<'a> Tracer<'a> {
         } else {
             0.0
         };
-        let p = ray.at(t);
-        if dn < 0.0 {
-            (f, p)
-        } else if self.twin[f as usize] != NONE {
-            (self.twin[f as usize], p)
-        } else {
-            (BACK, p)
+        Some((f, ray.at(t), dn < 0.0))
+    }
+
+    /// The face a ray hits and the side it sees: `(key, point)`, key a face id whose
+    /// front the ray sees (a two-sided face's twin when it sees the back), [`BACK`] or
+    /// [`NONE`].
+    fn hit(&self, ray: &Ray, skip_face: u32) -> (u32, Vec3) {
+        match self.hit_any(ray, skip_face) {
+            None => (NONE, Vec3::ZERO),
+            Some((f, p, true)) => (f, p),
+            Some((f, p, false)) if self.twin[f as usize] != NONE => (self.twin[f as usize], p),
+            Some((_, p, false)) => (BACK, p),
         }
+    }
+
+    /// Radiance arriving along `ray` (W/(m² sr)), following mirrors and glass up to
+    /// `MAX_DEPTH` bounces; `throughput` is the product of the specular weights so far
+    /// (paths below 1e-4 stop).
+    fn trace(&self, ray: &Ray, skip_face: u32, depth: usize, throughput: f64, seed: u64) -> Rgb {
+        let Some((f, p, front)) = self.hit_any(ray, skip_face) else {
+            return Rgb::ZERO;
+        };
+        let (face, front) = if !front && self.twin[f as usize] != NONE {
+            (self.twin[f as usize], true)
+        } else {
+            (f, front)
+        };
+        let spec = self.specular[face as usize];
+        let mut out = Rgb::ZERO;
+        if front && !matches!(spec, Specular::Dielectric { .. }) {
+            out += self.shade(face, p, seed);
+        }
+        if depth >= MAX_DEPTH || throughput < 1e-4 {
+            return out;
+        }
+        let n = self.scene.geometry().faces[face as usize].normal;
+        let d = ray.direction.normalize();
+        let next = mix64(seed ^ depth as u64);
+        match spec {
+            Specular::None => {}
+            Specular::Mirror { reflectance } => {
+                if front {
+                    let w = reflectance.max_channel();
+                    let r = d - n * (2.0 * d.dot(n));
+                    out += reflectance.mul_rgb(self.trace(
+                        &Ray::new(p, r),
+                        face,
+                        depth + 1,
+                        throughput * w,
+                        next,
+                    ));
+                }
+            }
+            Specular::Dielectric { ior } => {
+                // Oriented against the ray; n1 the side the ray comes from.
+                let (nn, n1, n2) = if front { (n, 1.0, ior) } else { (-n, ior, 1.0) };
+                let cos_i = -d.dot(nn);
+                let eta = n1 / n2;
+                let sin2_t = eta * eta * (1.0 - cos_i * cos_i).max(0.0);
+                let reflect = d + nn * (2.0 * cos_i);
+                let fr = if sin2_t >= 1.0 {
+                    1.0
+                } else {
+                    let cos_t = (1.0 - sin2_t).sqrt();
+                    let rs = (n1 * cos_i - n2 * cos_t) / (n1 * cos_i + n2 * cos_t);
+                    let rp = (n1 * cos_t - n2 * cos_i) / (n1 * cos_t + n2 * cos_i);
+                    0.5 * (rs * rs + rp * rp)
+                };
+                if fr > 0.0 {
+                    out += self.trace(
+                        &Ray::new(p, reflect),
+                        face,
+                        depth + 1,
+                        throughput * fr,
+                        next,
+                    ) * fr;
+                }
+                if fr < 1.0 {
+                    let cos_t = (1.0 - sin2_t).sqrt();
+                    let t = d * eta + nn * (eta * cos_i - cos_t);
+                    out += self.trace(
+                        &Ray::new(p, t),
+                        face,
+                        depth + 1,
+                        throughput * (1.0 - fr),
+                        mix64(next),
+                    ) * (1.0 - fr);
+                }
+            }
+        }
+        out
+    }
+
+    /// Whether a hit key needs rays traced per sample (mirrors and glass).
+    fn is_specular(&self, key: u32) -> bool {
+        key < BACK && !self.specular[key as usize].is_none()
     }
 
     /// Radiosity interpolated at point `x` of face `f`, W/m².
@@ -587,6 +679,15 @@ impl<'a> Tracer<'a> {
                 sum += p;
             }
             if same {
+                if self.is_specular(first) {
+                    let mut acc = Rgb::ZERO;
+                    for k in 0..s * s {
+                        let (sx, sy) = ((k % s) as f64 + 0.5, (k / s) as f64 + 0.5);
+                        let ray = view.ray(px as f64 + sx / s as f64, py as f64 + sy / s as f64);
+                        acc += self.trace(&ray, NONE, 0, 1.0, mix64(seed ^ k as u64));
+                    }
+                    return acc / (s * s) as f64;
+                }
                 return self.shade_key(first, sum / (s * s) as f64, seed);
             }
         }
@@ -648,7 +749,24 @@ impl<'a> Tracer<'a> {
         if rest > 0 {
             for g in groups.iter().filter(|g| !analytic(g.0)) {
                 let w = remaining * g.1 as f64 / rest as f64;
-                value += self.shade_key(g.0, g.2 / g.1 as f64, seed) * w;
+                let v = if self.is_specular(g.0) {
+                    // Mirrors and glass: every sample's own path, averaged.
+                    let mut acc = Rgb::ZERO;
+                    for k in 0..e * e {
+                        let (sx, sy) = (
+                            px as f64 + ((k % e) as f64 + 0.5) / e as f64,
+                            py as f64 + ((k / e) as f64 + 0.5) / e as f64,
+                        );
+                        let ray = view.ray(sx, sy);
+                        if self.hit(&ray, NONE).0 == g.0 {
+                            acc += self.trace(&ray, NONE, 0, 1.0, mix64(seed ^ k as u64));
+                        }
+                    }
+                    acc / g.1 as f64
+                } else {
+                    self.shade_key(g.0, g.2 / g.1 as f64, seed)
+                };
+                value += v * w;
             }
         } else if remaining > 1e-9 {
             // The part outside the emitters was missed by every sample: look for points

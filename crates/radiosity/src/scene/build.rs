@@ -255,6 +255,7 @@ pub(super) fn build(desc: &SceneDesc, require_emitter: bool) -> Result<Scene> {
             reflectance: m.reflectance,
             emission: m.emission,
             two_sided: m.two_sided,
+            specular: m.specular,
         })
         .collect();
     let cameras = desc
@@ -289,6 +290,43 @@ fn check_material(m: &super::desc::MaterialDesc) -> Result<()> {
                 m.name, r.0[0], r.0[1], r.0[2]
             ),
         ));
+    }
+    match m.specular {
+        super::desc::Specular::None => {}
+        super::desc::Specular::Mirror { reflectance: s } => {
+            if !s.is_finite() || s.min_channel() < 0.0 || s.max_channel() > 1.0 {
+                return Err(Error::at(
+                    ErrorKind::InvalidScene,
+                    m.source.clone(),
+                    format!(
+                        "material '{}': specular reflectance ({}, {}, {}) must lie in [0, 1]",
+                        m.name, s.0[0], s.0[1], s.0[2]
+                    ),
+                ));
+            }
+            if (r + s).max_channel() > 1.0 {
+                return Err(Error::at(
+                    ErrorKind::InvalidScene,
+                    m.source.clone(),
+                    format!(
+                        "material '{}': diffuse plus specular reflectance exceeds 1 (creates energy)",
+                        m.name
+                    ),
+                ));
+            }
+        }
+        super::desc::Specular::Dielectric { ior } => {
+            if !(ior > 0.0 && ior.is_finite()) {
+                return Err(Error::at(
+                    ErrorKind::InvalidScene,
+                    m.source.clone(),
+                    format!(
+                        "material '{}': index of refraction {ior} must be finite and positive",
+                        m.name
+                    ),
+                ));
+            }
+        }
     }
     let e = m.emission;
     if !e.is_finite() || e.min_channel() < 0.0 {

@@ -58,8 +58,41 @@ pub struct MaterialDesc {
     /// Both sides reflect and emit (each side is its own surface); otherwise only the front
     /// (counter-clockwise) side does, and the back side absorbs everything.
     pub two_sided: bool,
+    /// A perfectly specular part, traced by the ray tracer on top of the diffuse solution
+    /// (the radiosity solve sees only `reflectance`).
+    #[serde(default)]
+    pub specular: Specular,
     /// Where the material was defined.
     pub source: SourceLoc,
+}
+
+/// The specular part of a material: what the ray tracer adds over the diffuse solution
+/// (the two-pass method). The radiosity solve treats the surface as diffuse with the
+/// material's `reflectance` only, so light that reaches diffuse surfaces through mirrors or
+/// glass (caustics) is not in the solution, and glass is opaque to it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub enum Specular {
+    /// None: a purely diffuse surface.
+    #[default]
+    None,
+    /// An ideal mirror reflecting `reflectance` (0..=1 per channel) of the incident radiance.
+    Mirror {
+        /// Specular reflectance, 0..=1 per linear RGB channel.
+        reflectance: Rgb,
+    },
+    /// A smooth dielectric interface (glass, water): Fresnel reflection and refraction.
+    Dielectric {
+        /// Index of refraction of the inside (behind the face's front) over the outside's,
+        /// e.g. 1.5 for glass in air; > 0.
+        ior: f64,
+    },
+}
+
+impl Specular {
+    /// True for [`Specular::None`].
+    pub fn is_none(&self) -> bool {
+        matches!(self, Specular::None)
+    }
 }
 
 /// A pinhole camera, in scene units.

@@ -215,6 +215,7 @@ fn materials() -> Vec<MaterialDesc> {
             file: FILE.into(),
             line: i,
         },
+        specular: Default::default(),
     };
     vec![
         mat(WHITE, "white_wall", Rgb::splat(0.7), Rgb::ZERO),

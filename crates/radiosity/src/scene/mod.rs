@@ -35,6 +35,8 @@ pub struct Material {
     pub emission: Rgb,
     /// Both sides are surfaces (each face then has a back twin with reversed winding).
     pub two_sided: bool,
+    /// The specular part the ray tracer adds (the solve sees only `reflectance`).
+    pub specular: Specular,
 }
 
 /// A validated pinhole camera, in metres, with an orthonormal right-handed frame

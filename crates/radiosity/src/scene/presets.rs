@@ -40,6 +40,7 @@ pub fn cornell_box_desc() -> SceneDesc {
         emission: e,
         two_sided: false,
         source: loc(line),
+        specular: Default::default(),
     };
     d.materials = vec![
         mat("white", CORNELL_WHITE, Rgb::ZERO, 1),
@@ -253,6 +254,7 @@ pub fn subdivided_box_desc(k: usize) -> SceneDesc {
                 file: "<box>".into(),
                 line: 0,
             },
+            specular: Default::default(),
         }],
         ..Default::default()
     };
