@@ -350,6 +350,9 @@ pub struct RenderArgs {
     /// indirect irradiance at every mesh vertex (even).
     #[arg(long, value_name = "N", default_value_t = 64)]
     pub gather_resolution: usize,
+    /// Render every camera of the scene from the one solve, each to OUTPUT-CAMERA.EXT.
+    #[arg(long)]
+    pub all_cameras: bool,
     /// Ray tracer: rays per axis in pixels that see more than one surface (N×N); emitters'
     /// edges are covered analytically.
     #[arg(long, value_name = "N", default_value_t = 16)]

@@ -27,6 +27,64 @@ fn default_output(args: &RenderArgs) -> PathBuf {
     }
 }
 
+/// Every view to render, checked before any solving: the chosen camera to OUTPUT, or
+/// with --all-cameras each of the scene's to OUTPUT-CAMERA.EXT.
+fn views(
+    args: &RenderArgs,
+    scene: &Scene,
+    unit: f64,
+    out: &Path,
+) -> Result<Vec<(Camera, PathBuf)>> {
+    if !args.all_cameras {
+        let cam = crate::config::camera(scene, &args.camera, unit)?;
+        return Ok(vec![(cam, out.to_path_buf())]);
+    }
+    if args.camera.camera.is_some() {
+        bail!("--all-cameras renders every camera of the scene; drop --camera");
+    }
+    if scene.cameras().is_empty() {
+        bail!("--all-cameras: the scene has no cameras");
+    }
+    let mut v: Vec<(Camera, PathBuf)> = Vec::new();
+    for c in scene.cameras() {
+        let mut one = args.camera.clone();
+        one.camera = Some(c.name.clone());
+        let cam = crate::config::camera(scene, &one, unit)?;
+        let path = camera_path(out, &c.name);
+        if v.iter().any(|(_, p)| *p == path) {
+            bail!(
+                "--all-cameras: two cameras would both be written to {}",
+                path.display()
+            );
+        }
+        v.push((cam, path));
+    }
+    Ok(v)
+}
+
+/// OUTPUT-camera.EXT, the camera's name made safe for a file name.
+fn camera_path(out: &Path, camera: &str) -> PathBuf {
+    let stem = out
+        .file_stem()
+        .map(|s| s.to_string_lossy().to_string())
+        .unwrap_or_default();
+    let ext = out
+        .extension()
+        .map(|s| s.to_string_lossy().to_string())
+        .unwrap_or_default();
+    let safe: String = camera
+        .chars()
+        .map(|c| {
+            if c.is_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    out.with_file_name(format!("{stem}-{safe}.{ext}"))
+}
+
 fn bounce_path(out: &Path, k: usize) -> PathBuf {
     let stem = out
         .file_stem()
@@ -53,11 +111,11 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let rep = Reporter::new(false);
 
     // Either a saved solution, or a solve now. The camera is checked before any solving.
-    let (scene, mesh, solution, camera, bounce_terms): (
+    let (scene, mesh, solution, views, bounce_terms): (
         Scene,
         Mesh,
         Solution,
-        Camera,
+        Vec<(Camera, PathBuf)>,
         Vec<Vec<Rgb>>,
     ) = if let Some(sol) = &args.solution {
         if args.bounces {
@@ -76,7 +134,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         let saved =
             radiosity_io::solution::load(&bytes).with_context(|| format!("{}", sol.display()))?;
         let scene = Scene::build(&saved.scene)?;
-        let camera = crate::config::camera(&scene, &args.camera, saved.scene.metres_per_unit)?;
+        let views = views(args, &scene, saved.scene.metres_per_unit, &out)?;
         let mesh = Mesh::build(scene.geometry(), saved.mesh)?;
         saved
             .check_mesh(&mesh)
@@ -92,10 +150,10 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             radiosity: saved.radiosity,
             irradiance: saved.irradiance,
         };
-        (scene, mesh, solution, camera, Vec::new())
+        (scene, mesh, solution, views, Vec::new())
     } else {
         let (desc, scene, file) = load_scene(&args.scene, &rep)?;
-        let camera = crate::config::camera(&scene, &args.camera, desc.metres_per_unit)?;
+        let views = views(args, &scene, desc.metres_per_unit, &out)?;
         let s = solve_loaded(desc, scene, &file, &args.solve, &rep)?;
         let mut terms = Vec::new();
         if args.bounces {
@@ -112,60 +170,74 @@ pub fn run(args: &RenderArgs) -> Result<()> {
                 terms.push(series.term().to_vec());
             }
         }
-        (s.scene, s.outcome.mesh, s.outcome.solution, camera, terms)
+        (s.scene, s.outcome.mesh, s.outcome.solution, views, terms)
     };
 
     let t = Instant::now();
-    let image = match args.renderer {
-        Renderer::Raster => {
-            if args.final_gather {
-                bail!("--final-gather needs --renderer raytrace");
-            }
-            let verts = mesh.vertex_values(&solution.radiosity);
-            render(scene.geometry(), &mesh, &verts, &camera, &settings)
-        }
-        Renderer::Raytrace => {
-            let shading = if args.final_gather {
-                Shading::FinalGather(GatherSettings {
-                    shadow_samples: args.shadow_samples,
-                    indirect_samples: args.indirect_samples,
-                    hemicube_resolution: args.gather_resolution,
-                })
-            } else {
-                Shading::Smooth
-            };
-            let ts = TraceSettings::new(settings, args.edge_samples, shading)?;
-            let tracer = Tracer::new(&scene, &mesh, &solution, shading)?;
-            tracer.render(&camera, &ts)
-        }
+    if args.final_gather && args.renderer == Renderer::Raster {
+        bail!("--final-gather needs --renderer raytrace");
+    }
+    let shading = if args.final_gather {
+        Shading::FinalGather(GatherSettings {
+            shadow_samples: args.shadow_samples,
+            indirect_samples: args.indirect_samples,
+            hemicube_resolution: args.gather_resolution,
+        })
+    } else {
+        Shading::Smooth
     };
-    let bytes = encode(&image, format, args.exposure)?;
+    let ts = TraceSettings::new(settings, args.edge_samples, shading)?;
+    let tracer = match args.renderer {
+        Renderer::Raytrace => Some(Tracer::new(&scene, &mesh, &solution, shading)?),
+        Renderer::Raster => None,
+    };
+    let verts = mesh.vertex_values(&solution.radiosity);
+    let mut files = Vec::new();
+    for (cam, path) in &views {
+        let image = match &tracer {
+            Some(tr) => tr.render(cam, &ts),
+            None => render(scene.geometry(), &mesh, &verts, cam, &settings),
+        };
+        files.push((
+            path.clone(),
+            encode(&image, format, args.exposure)?,
+            cam.name.clone(),
+        ));
+    }
     rep.record("render", t.elapsed());
+    let camera = &views[0].0;
     let mut bounce_files = Vec::new();
     for (k, term) in bounce_terms.iter().enumerate() {
         let img = render(
             scene.geometry(),
             &mesh,
             &mesh.vertex_values(term),
-            &camera,
+            camera,
             &settings,
         );
         bounce_files.push((bounce_path(&out, k), encode(&img, format, args.exposure)?));
     }
-    write_atomic(&out, &bytes)?;
-    eprintln!(
-        "wrote {} ({}×{}, {}×{} samples per pixel, {}, camera '{}')",
-        out.display(),
-        settings.width,
-        settings.height,
-        settings.samples,
-        settings.samples,
-        match format {
-            ImageFormat::Png => format!("PNG at {:+} EV", args.exposure),
-            ImageFormat::Exr => "EXR, linear radiance in W/(m² sr)".to_string(),
-        },
-        camera.name
-    );
+    for (path, bytes, name) in &files {
+        write_atomic(path, bytes)?;
+        eprintln!(
+            "wrote {} ({}×{}, {}×{} samples per pixel, {}, {}, camera '{}')",
+            path.display(),
+            settings.width,
+            settings.height,
+            settings.samples,
+            settings.samples,
+            match args.renderer {
+                Renderer::Raytrace if args.final_gather => "ray traced with final gather",
+                Renderer::Raytrace => "ray traced",
+                Renderer::Raster => "rasterized",
+            },
+            match format {
+                ImageFormat::Png => format!("PNG at {:+} EV", args.exposure),
+                ImageFormat::Exr => "EXR, linear radiance in W/(m² sr)".to_string(),
+            },
+            name
+        );
+    }
     for (p, b) in bounce_files {
         write_atomic(&p, &b)?;
         eprintln!("wrote {}", p.display());
