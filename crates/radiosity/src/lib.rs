@@ -39,6 +39,7 @@ pub mod error;
 pub mod formfactor;
 pub mod geometry;
 pub mod math;
+pub mod photometry;
 pub mod pipeline;
 pub mod render;
 pub mod scene;
