@@ -9,6 +9,7 @@
 //! in the face's subdivision grid ([`Mesh::locate`]), so element T-junctions can neither
 //! crack nor leak.
 
+pub mod falsecolour;
 pub mod tonemap;
 
 use crate::accel::raster::{clip_near, rasterize_convex, Viewport};
@@ -86,6 +87,74 @@ pub fn render(
     settings: &RenderSettings,
 ) -> Image {
     let ss = settings.samples;
+    let pixels = shade(geometry, mesh, vertex_radiosity, camera, settings)
+        .into_iter()
+        .map(|(acc, _)| acc / ((ss * ss) as f64 * PI))
+        .collect();
+    Image {
+        width: settings.width,
+        height: settings.height,
+        pixels,
+    }
+}
+
+/// A view of a scalar per-vertex quantity (any unit; e.g. luminance in cd/m² or
+/// illuminance in lux), row 0 at the top.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScalarImage {
+    /// Columns.
+    pub width: usize,
+    /// Rows.
+    pub height: usize,
+    /// Per pixel, the mean value over its samples that see the front of a face (in the
+    /// unit of the values rendered); 0 where none does.
+    pub values: Vec<f64>,
+    /// Per pixel, the fraction of its samples that see the front of a face (0..1); the
+    /// rest see the background or the back of a one-sided face.
+    pub coverage: Vec<f64>,
+}
+
+/// Rasterize the view of `camera` as [`render`] does, interpolating a scalar per-vertex
+/// value (e.g. [`Mesh::vertex_values`] of per-element luminance) without any conversion.
+pub fn render_scalar(
+    geometry: &Geometry,
+    mesh: &Mesh,
+    vertex_values: &[f64],
+    camera: &Camera,
+    settings: &RenderSettings,
+) -> ScalarImage {
+    let n = (settings.samples * settings.samples) as f64;
+    let (values, coverage) = shade(geometry, mesh, vertex_values, camera, settings)
+        .into_iter()
+        .map(|(acc, hits)| {
+            if hits > 0 {
+                (acc / hits as f64, hits as f64 / n)
+            } else {
+                (0.0, 0.0)
+            }
+        })
+        .unzip();
+    ScalarImage {
+        width: settings.width,
+        height: settings.height,
+        values,
+        coverage,
+    }
+}
+
+/// Per pixel: the sum of the per-vertex values interpolated at the samples that see the
+/// front of a face, and how many samples did.
+fn shade<T>(
+    geometry: &Geometry,
+    mesh: &Mesh,
+    vertex_values: &[T],
+    camera: &Camera,
+    settings: &RenderSettings,
+) -> Vec<(T, u32)>
+where
+    T: Copy + Default + Send + Sync + std::ops::Add<Output = T> + std::ops::Mul<f64, Output = T>,
+{
+    let ss = settings.samples;
     let (sw, sh) = (settings.width * ss, settings.height * ss);
     let tx = (camera.fov_degrees.to_radians() * 0.5).tan();
     let ty = tx * settings.height as f64 / settings.width as f64;
@@ -132,9 +201,10 @@ pub fn render(
             }
         });
     }
-    let shade_row = |(y, out): (usize, &mut [Rgb])| {
+    let shade_row = |(y, out): (usize, &mut [(T, u32)])| {
         for (x, px) in out.iter_mut().enumerate() {
-            let mut acc = Rgb::ZERO;
+            let mut acc = T::default();
+            let mut hits = 0;
             for sy in 0..ss {
                 for sx in 0..ss {
                     let (cx, cy) = (x * ss + sx, y * ss + sy);
@@ -150,19 +220,20 @@ pub fn render(
                         + camera.up * (iy * z)
                         + camera.forward * z;
                     let loc = mesh.locate(FaceId(tag), p);
-                    let mut b = Rgb::ZERO;
+                    let mut b = T::default();
                     for k in 0..4 {
                         if loc.weights[k] != 0.0 {
-                            b += vertex_radiosity[loc.vertices[k] as usize] * loc.weights[k];
+                            b = b + vertex_values[loc.vertices[k] as usize] * loc.weights[k];
                         }
                     }
-                    acc += b;
+                    acc = acc + b;
+                    hits += 1;
                 }
             }
-            *px = acc / ((ss * ss) as f64 * PI);
+            *px = (acc, hits);
         }
     };
-    let mut pixels = vec![Rgb::ZERO; settings.width * settings.height];
+    let mut pixels = vec![(T::default(), 0u32); settings.width * settings.height];
     #[cfg(feature = "parallel")]
     {
         use rayon::prelude::*;
@@ -176,9 +247,5 @@ pub fn render(
         .chunks_mut(settings.width)
         .enumerate()
         .for_each(shade_row);
-    Image {
-        width: settings.width,
-        height: settings.height,
-        pixels,
-    }
+    pixels
 }
