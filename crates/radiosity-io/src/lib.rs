@@ -10,6 +10,7 @@ pub mod image;
 pub mod matrix;
 pub mod mitsuba;
 pub mod obj;
+pub mod photometry;
 pub mod report;
 pub mod scene_file;
 pub mod solution;
