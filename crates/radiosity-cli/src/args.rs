@@ -33,6 +33,9 @@ pub enum Command {
     /// Radiative heat transfer in a gray diffuse enclosure: net flux (W/m²), power (W)
     /// and temperature (K) per face from emissivities and per-face conditions.
     Heat(HeatArgs),
+    /// Luminance (cd/m²) and illuminance (lux) per element, an illuminance grid on a
+    /// workplane (CSV) and a false-colour view with a legend (PNG).
+    Photometry(crate::cmd::photometry::PhotometryArgs),
 }
 
 #[derive(Args, Debug, Clone)]

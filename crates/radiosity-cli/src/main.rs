@@ -21,6 +21,7 @@ fn main() {
         args::Command::Inspect(_) => None,
         args::Command::Viewfactors(a) => a.vf.threads,
         args::Command::Heat(a) => a.vf.threads,
+        args::Command::Photometry(a) => a.solve.threads,
     };
     if let Some(n) = threads {
         if n == 0 {
@@ -42,6 +43,7 @@ fn main() {
         args::Command::Inspect(a) => cmd::inspect::run(a),
         args::Command::Viewfactors(a) => cmd::viewfactors::run(a),
         args::Command::Heat(a) => cmd::heat::run(a),
+        args::Command::Photometry(a) => cmd::photometry::run(a),
     };
     if let Err(e) = result {
         // Broken pipes (output piped into `head`) are not failures.

@@ -4,6 +4,7 @@
 pub mod bench;
 pub mod heat;
 pub mod inspect;
+pub mod photometry;
 pub mod render;
 pub mod solve;
 pub mod viewfactors;
@@ -11,7 +12,7 @@ pub mod viewfactors;
 use crate::args::{SceneArgs, SolveOptions};
 use crate::progress::Reporter;
 use anyhow::{bail, Context, Result};
-use radiosity::math::photometry;
+use radiosity::math::photometry as units;
 use radiosity::pipeline::{self, Config, Outcome};
 use radiosity::scene::{Scene, SceneDesc, Warning};
 use radiosity_io::scene_file::FileOptions;
@@ -56,7 +57,7 @@ pub fn load_scene(args: &SceneArgs, rep: &Reporter) -> Result<(SceneDesc, Scene,
         p.0[0],
         p.0[1],
         p.0[2],
-        photometry::photometric(p, photometry::WHITE_EFFICACY_LM_PER_W)
+        units::photometric(p, units::WHITE_EFFICACY_LM_PER_W)
     );
     Ok((desc, scene, options))
 }
