@@ -111,7 +111,8 @@ fn cornell_luminance_in_false_colour() {
         &Legend {
             unit: "cd/m²".into(),
         },
-    );
+    )
+    .unwrap();
     // The light (near the top of the view) is at the red end; the walls sit low.
     let red: Vec<(usize, usize)> = (0..96)
         .flat_map(|y| (0..96).map(move |x| (x, y)))

@@ -394,7 +394,7 @@ pub fn run(args: &PhotometryArgs) -> Result<()> {
             &Legend {
                 unit: unit.to_string(),
             },
-        );
+        )?;
         let png = radiosity_io::photometry::encode_rgb8_png(&fc)?;
         rep.record("false_colour", t.elapsed());
         eprintln!(

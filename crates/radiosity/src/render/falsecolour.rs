@@ -175,7 +175,7 @@ impl ColourScale {
                 let step = self.linear_step();
                 let k0 = (lo / step).ceil() as i64;
                 let k1 = (hi / step).floor() as i64;
-                for k in k0..=k1.min(k0 + 20) {
+                for k in k0..=k1.min(k0.saturating_add(20)) {
                     let v = k as f64 * step;
                     // Snap tiny rounding residues of zero.
                     t.push(if v.abs() < step * 1e-9 { 0.0 } else { v });
@@ -375,7 +375,26 @@ pub struct Legend {
 /// bottom), a tick mark and label per [`ColourScale::ticks`], and the unit on top.
 /// Text is drawn at an integer scale of the 5 × 7 font, 1 up to 256 rows and one more per
 /// 256 rows.
-pub fn false_colour(image: &ScalarImage, scale: &ColourScale, legend: &Legend) -> Rgb8Image {
+///
+/// Errors ([`ErrorKind::Mismatch`]): the image's values or coverage are not one per pixel.
+pub fn false_colour(
+    image: &ScalarImage,
+    scale: &ColourScale,
+    legend: &Legend,
+) -> Result<Rgb8Image> {
+    let n = image.width.checked_mul(image.height);
+    if n != Some(image.values.len()) || n != Some(image.coverage.len()) {
+        return Err(Error::new(
+            ErrorKind::Mismatch,
+            format!(
+                "a {}×{} scalar image holds {} values and {} coverages",
+                image.width,
+                image.height,
+                image.values.len(),
+                image.coverage.len()
+            ),
+        ));
+    }
     let s = (image.height as i64 / 256 + 1).max(1);
     let ticks = scale.ticks();
     let labels = scale.labels(&ticks);
@@ -409,7 +428,7 @@ pub fn false_colour(image: &ScalarImage, scale: &ColourScale, legend: &Legend) -
     let bottom = h as i64 - margin - 4 * s;
     draw_text(&mut out, w as i64 + margin, margin, &title, s, INK);
     if bottom - top < 2 {
-        return out; // too short an image for a bar; the title says the unit at least
+        return Ok(out); // too short an image for a bar; the title says the unit at least
     }
     let span = (bottom - top) as f64;
     for y in top..=bottom {
@@ -427,7 +446,7 @@ pub fn false_colour(image: &ScalarImage, scale: &ColourScale, legend: &Legend) -
         let ty = (y - 3 * s).clamp(0, h as i64 - 7 * s);
         draw_text(&mut out, x0 + bar_w + 5 * s, ty, label, s, INK);
     }
-    out
+    Ok(out)
 }
 
 #[cfg(test)]
@@ -568,7 +587,7 @@ mod tests {
             coverage,
         };
         let sc = ColourScale::new(0.0, 99.0, Scale::Linear).unwrap();
-        let out = false_colour(&img, &sc, &Legend { unit: "lux".into() });
+        let out = false_colour(&img, &sc, &Legend { unit: "lux".into() }).unwrap();
         assert_eq!(out.height, h);
         assert!(out.width > w + 20);
         assert_eq!(out.data.len(), 3 * out.width * out.height);
@@ -597,5 +616,20 @@ mod tests {
         assert!(ink(w, out.width, 0, top.saturating_sub(3)));
         // The view's part has no ink.
         assert!(!ink(0, w, 0, h));
+        // A tiny image still gets its panel; inconsistent data is an error, not a panic.
+        let tiny = ScalarImage {
+            width: 1,
+            height: 1,
+            values: vec![1.0],
+            coverage: vec![1.0],
+        };
+        let legend = Legend { unit: "lux".into() };
+        assert_eq!(false_colour(&tiny, &sc, &legend).unwrap().height, 1);
+        let bad = ScalarImage {
+            coverage: vec![],
+            ..tiny
+        };
+        let e = false_colour(&bad, &sc, &legend).unwrap_err();
+        assert_eq!(e.kind, ErrorKind::Mismatch);
     }
 }
