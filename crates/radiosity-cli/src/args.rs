@@ -282,6 +282,10 @@ pub struct CameraArgs {
     pub camera: Option<String>,
 }
 
+fn parse_tone_map(s: &str) -> Result<radiosity::render::tonemap::ToneMap, String> {
+    s.parse().map_err(|e: radiosity::Error| e.message)
+}
+
 fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
     let parts: Vec<&str> = s.split(',').map(str::trim).collect();
     if parts.len() != 3 {
@@ -305,7 +309,8 @@ fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
 pub struct RenderArgs {
     #[command(flatten)]
     pub scene: SceneArgs,
-    /// Output image: .png (tone-mapped sRGB) or .exr (linear radiance, W/(m² sr)).
+    /// Output image: .png (tone-mapped sRGB), or .exr or .hdr (Radiance RGBE), both linear
+    /// radiance in W/(m² sr), unscaled.
     /// Default: cornell.png for the built-in box, else the scene's name with .png.
     #[arg(short, long, value_name = "FILE")]
     pub output: Option<PathBuf>,
@@ -327,6 +332,11 @@ pub struct RenderArgs {
         allow_hyphen_values = true
     )]
     pub exposure: f64,
+    /// PNG tone curve, applied per channel to radiance × 2^EV: clamp (linear, clipped at
+    /// 1), reinhard (x/(1+x), Reinhard et al. 2002: never clips, 1 becomes 0.5) or filmic
+    /// (Narkowicz's ACES fit: a soft toe and shoulder, white from x ≈ 7.2).
+    #[arg(long, value_name = "NAME", default_value = "clamp", value_parser = parse_tone_map)]
+    pub tone_map: radiosity::render::tonemap::ToneMap,
     /// Render a solution saved by `radiosity solve --save` instead of solving.
     #[arg(long, value_name = "FILE")]
     pub solution: Option<PathBuf>,

@@ -119,7 +119,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let t = Instant::now();
     let verts = mesh.vertex_values(&radiosity);
     let image = render(scene.geometry(), &mesh, &verts, &camera, &settings);
-    let bytes = encode(&image, format, args.exposure)?;
+    let bytes = encode(&image, format, args.exposure, args.tone_map)?;
     rep.record("render", t.elapsed());
     let mut bounce_files = Vec::new();
     for (k, term) in bounce_terms.iter().enumerate() {
@@ -130,7 +130,10 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             &camera,
             &settings,
         );
-        bounce_files.push((bounce_path(&out, k), encode(&img, format, args.exposure)?));
+        bounce_files.push((
+            bounce_path(&out, k),
+            encode(&img, format, args.exposure, args.tone_map)?,
+        ));
     }
     write_atomic(&out, &bytes)?;
     eprintln!(
@@ -141,8 +144,10 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         settings.samples,
         settings.samples,
         match format {
-            ImageFormat::Png => format!("PNG at {:+} EV", args.exposure),
+            ImageFormat::Png =>
+                format!("PNG at {:+} EV, tone map {}", args.exposure, args.tone_map),
             ImageFormat::Exr => "EXR, linear radiance in W/(m² sr)".to_string(),
+            ImageFormat::Hdr => "Radiance HDR, linear radiance in W/(m² sr)".to_string(),
         },
         camera.name
     );
