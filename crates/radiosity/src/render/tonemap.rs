@@ -252,7 +252,10 @@ mod tests {
     fn names_parse_and_unknown_names_list_the_valid_ones() {
         for tm in ToneMap::ALL {
             assert_eq!(tm.name().parse::<ToneMap>().unwrap(), tm);
-            assert_eq!(tm.to_string().to_uppercase().parse::<ToneMap>().unwrap(), tm);
+            assert_eq!(
+                tm.to_string().to_uppercase().parse::<ToneMap>().unwrap(),
+                tm
+            );
         }
         assert_eq!(" Filmic ".parse::<ToneMap>().unwrap(), ToneMap::Filmic);
         assert_eq!(ToneMap::default(), ToneMap::Clamp);
