@@ -9,6 +9,7 @@
 //! in the face's subdivision grid ([`Mesh::locate`]), so element T-junctions can neither
 //! crack nor leak.
 
+pub mod bake;
 pub mod tonemap;
 
 use crate::accel::raster::{clip_near, rasterize_convex, Viewport};
