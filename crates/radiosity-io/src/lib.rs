@@ -1,9 +1,10 @@
 //! File formats for the radiosity engine: Wavefront OBJ + MTL scene input, with errors and
-//! warnings that name the file and line they come from.
+//! warnings that name the file and line they come from; images; baked meshes (PLY, glTF).
 #![deny(missing_docs)]
 // `!(x > y)` is used on purpose: it is true for NaN, which must be rejected too.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod export;
 pub mod gltf;
 pub mod heat;
 pub mod image;
