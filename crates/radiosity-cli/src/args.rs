@@ -19,6 +19,9 @@ pub struct Cli {
 pub enum Command {
     /// Solve a scene and render an image (PNG tone-mapped, or EXR linear radiance in W/(m² sr)).
     Render(RenderArgs),
+    /// Solve a scene (or load a saved solution) and export it as a mesh with baked
+    /// per-vertex colours and radiosity in W/m²: binary glTF (.glb) or PLY (.ply).
+    Export(ExportArgs),
     /// Solve a scene and write the per-element solution (CSV) and a summary (JSON).
     Solve(SolveArgs),
     /// Benchmarks: the scaling table and BVH ray throughput.
@@ -346,6 +349,32 @@ pub struct RenderArgs {
     pub bounces: bool,
     #[command(flatten)]
     pub camera: CameraArgs,
+    #[command(flatten)]
+    pub solve: SolveOptions,
+}
+
+#[derive(Args, Debug)]
+pub struct ExportArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Output mesh: .glb (binary glTF 2.0: COLOR_0 linear display colour, _RADIOSITY in
+    /// W/m², unlit material) or .ply (binary: red/green/blue sRGB 8-bit, radiosity_r/g/b
+    /// in W/m²). Positions in metres, the scene's own axes.
+    #[arg(short, long, value_name = "FILE")]
+    pub output: PathBuf,
+    /// Exposure of the baked colours in EV (stops): radiance (radiosity/π, W/(m² sr)) ×
+    /// 2^EV, clamped to [0, 1]. At 0 EV a radiance of 1 W/(m² sr) is white. The radiosity
+    /// itself is written unscaled.
+    #[arg(
+        long,
+        value_name = "EV",
+        default_value_t = 0.0,
+        allow_hyphen_values = true
+    )]
+    pub exposure: f64,
+    /// Export a solution saved by `radiosity solve --save` instead of solving.
+    #[arg(long, value_name = "FILE")]
+    pub solution: Option<PathBuf>,
     #[command(flatten)]
     pub solve: SolveOptions,
 }

@@ -16,6 +16,7 @@ fn main() {
     let cli = args::Cli::parse();
     let threads = match &cli.command {
         args::Command::Render(a) => a.solve.threads,
+        args::Command::Export(a) => a.solve.threads,
         args::Command::Solve(a) => a.solve.threads,
         args::Command::Bench(a) => a.threads,
         args::Command::Inspect(_) => None,
@@ -37,6 +38,7 @@ fn main() {
     }
     let result = match &cli.command {
         args::Command::Render(a) => cmd::render::run(a),
+        args::Command::Export(a) => cmd::export::run(a),
         args::Command::Solve(a) => cmd::solve::run(a),
         args::Command::Bench(a) => cmd::bench::run(a),
         args::Command::Inspect(a) => cmd::inspect::run(a),

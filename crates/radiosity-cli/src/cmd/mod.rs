@@ -2,6 +2,7 @@
 //! summary, and writing output files without leaving partial ones.
 
 pub mod bench;
+pub mod export;
 pub mod heat;
 pub mod inspect;
 pub mod render;

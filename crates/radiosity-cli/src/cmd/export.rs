@@ -1,0 +1,76 @@
+//! `radiosity export`: solve (or load a saved solution) and write a mesh with baked
+//! per-vertex colours and radiosity (glTF binary or PLY).
+
+use super::{check_output_path, load_scene, solve_loaded, write_atomic};
+use crate::args::ExportArgs;
+use crate::progress::Reporter;
+use anyhow::{bail, Context, Result};
+use radiosity::geometry::Mesh;
+use radiosity::render::bake::bake;
+use radiosity::scene::Scene;
+use radiosity::Rgb;
+use radiosity_io::export::{encode, MeshFormat};
+use std::time::Instant;
+
+pub fn run(args: &ExportArgs) -> Result<()> {
+    let out = &args.output;
+    check_output_path(out)?;
+    let format = MeshFormat::from_path(out)?;
+    if !args.exposure.is_finite() {
+        bail!(
+            "--exposure must be a finite number of EV, got {}",
+            args.exposure
+        );
+    }
+    let rep = Reporter::new(false);
+
+    let (scene, mesh, radiosity): (Scene, Mesh, Vec<Rgb>) = if let Some(sol) = &args.solution {
+        if let Some(p) = &args.scene.scene {
+            bail!(
+                "--solution {} already holds its scene; drop the scene argument {}",
+                sol.display(),
+                p.display()
+            );
+        }
+        let t = Instant::now();
+        let bytes = std::fs::read(sol)
+            .with_context(|| format!("cannot read solution file {}", sol.display()))?;
+        let saved =
+            radiosity_io::solution::load(&bytes).with_context(|| format!("{}", sol.display()))?;
+        let scene = Scene::build(&saved.scene)?;
+        let mesh = Mesh::build(scene.geometry(), saved.mesh)?;
+        saved
+            .check_mesh(&mesh)
+            .with_context(|| format!("{}", sol.display()))?;
+        rep.record("load", t.elapsed());
+        eprintln!(
+            "solution: {} elements ({} / {})",
+            mesh.len(),
+            saved.method,
+            saved.solver
+        );
+        (scene, mesh, saved.radiosity)
+    } else {
+        let (desc, scene, file) = load_scene(&args.scene, &rep)?;
+        let s = solve_loaded(desc, scene, &file, &args.solve, &rep)?;
+        (s.scene, s.outcome.mesh, s.outcome.solution.radiosity)
+    };
+
+    let t = Instant::now();
+    let baked = bake(scene.geometry(), &mesh, &radiosity, args.exposure)?;
+    let bytes = encode(&baked, format)?;
+    rep.record("export", t.elapsed());
+    write_atomic(out, &bytes)?;
+    eprintln!(
+        "wrote {} ({}, {} vertices, {} triangles; colours at {:+} EV, radiosity in W/m²)",
+        out.display(),
+        match format {
+            MeshFormat::Glb => "binary glTF 2.0",
+            MeshFormat::Ply => "binary PLY",
+        },
+        baked.positions.len(),
+        baked.triangles.len(),
+        args.exposure
+    );
+    Ok(())
+}
