@@ -17,7 +17,7 @@ pub struct Cli {
 
 #[derive(Subcommand, Debug)]
 pub enum Command {
-    /// Solve a scene and render an image (PNG tone-mapped, or EXR linear radiance in W/(m² sr)).
+    /// Solve a scene and render an image (PNG tone-mapped, or EXR/HDR linear radiance in W/(m² sr)).
     Render(RenderArgs),
     /// Solve a scene (or load a saved solution) and export it as a mesh with baked
     /// per-vertex colours and radiosity in W/m²: binary glTF (.glb) or PLY (.ply).
