@@ -17,8 +17,11 @@ pub struct Cli {
 
 #[derive(Subcommand, Debug)]
 pub enum Command {
-    /// Solve a scene and render an image (PNG tone-mapped, or EXR linear radiance in W/(m² sr)).
+    /// Solve a scene and render an image (PNG tone-mapped, or EXR/HDR linear radiance in W/(m² sr)).
     Render(RenderArgs),
+    /// Solve a scene (or load a saved solution) and export it as a mesh with baked
+    /// per-vertex colours and radiosity in W/m²: binary glTF (.glb) or PLY (.ply).
+    Export(ExportArgs),
     /// Solve a scene and write the per-element solution (CSV) and a summary (JSON).
     Solve(SolveArgs),
     /// Benchmarks: the scaling table and BVH ray throughput.
@@ -285,6 +288,10 @@ pub struct CameraArgs {
     pub camera: Option<String>,
 }
 
+fn parse_tone_map(s: &str) -> Result<radiosity::render::tonemap::ToneMap, String> {
+    s.parse().map_err(|e: radiosity::Error| e.message)
+}
+
 fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
     let parts: Vec<&str> = s.split(',').map(str::trim).collect();
     if parts.len() != 3 {
@@ -308,7 +315,8 @@ fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
 pub struct RenderArgs {
     #[command(flatten)]
     pub scene: SceneArgs,
-    /// Output image: .png (tone-mapped sRGB) or .exr (linear radiance, W/(m² sr)).
+    /// Output image: .png (tone-mapped sRGB), or .exr or .hdr (Radiance RGBE), both linear
+    /// radiance in W/(m² sr), unscaled.
     /// Default: cornell.png for the built-in box, else the scene's name with .png.
     #[arg(short, long, value_name = "FILE")]
     pub output: Option<PathBuf>,
@@ -330,6 +338,11 @@ pub struct RenderArgs {
         allow_hyphen_values = true
     )]
     pub exposure: f64,
+    /// PNG tone curve, applied per channel to radiance × 2^EV: clamp (linear, clipped at
+    /// 1), reinhard (x/(1+x), Reinhard et al. 2002: never clips, 1 becomes 0.5) or filmic
+    /// (Narkowicz's ACES fit: a soft toe and shoulder, white from x ≈ 7.2).
+    #[arg(long, value_name = "NAME", default_value = "clamp", value_parser = parse_tone_map)]
+    pub tone_map: radiosity::render::tonemap::ToneMap,
     /// Render a solution saved by `radiosity solve --save` instead of solving.
     #[arg(long, value_name = "FILE")]
     pub solution: Option<PathBuf>,
@@ -377,6 +390,32 @@ pub enum Renderer {
     Raytrace,
     /// Z-buffer rasterization of the interpolated radiosity.
     Raster,
+}
+
+#[derive(Args, Debug)]
+pub struct ExportArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Output mesh: .glb (binary glTF 2.0: COLOR_0 linear display colour, _RADIOSITY in
+    /// W/m², unlit material) or .ply (binary: red/green/blue sRGB 8-bit, radiosity_r/g/b
+    /// in W/m²). Positions in metres, the scene's own axes.
+    #[arg(short, long, value_name = "FILE")]
+    pub output: PathBuf,
+    /// Exposure of the baked colours in EV (stops): radiance (radiosity/π, W/(m² sr)) ×
+    /// 2^EV, clamped to [0, 1]. At 0 EV a radiance of 1 W/(m² sr) is white. The radiosity
+    /// itself is written unscaled.
+    #[arg(
+        long,
+        value_name = "EV",
+        default_value_t = 0.0,
+        allow_hyphen_values = true
+    )]
+    pub exposure: f64,
+    /// Export a solution saved by `radiosity solve --save` instead of solving.
+    #[arg(long, value_name = "FILE")]
+    pub solution: Option<PathBuf>,
+    #[command(flatten)]
+    pub solve: SolveOptions,
 }
 
 #[derive(Args, Debug)]

@@ -200,7 +200,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         };
         files.push((
             path.clone(),
-            encode(&image, format, args.exposure)?,
+            encode(&image, format, args.exposure, args.tone_map)?,
             cam.name.clone(),
         ));
     }
@@ -215,7 +215,10 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             camera,
             &settings,
         );
-        bounce_files.push((bounce_path(&out, k), encode(&img, format, args.exposure)?));
+        bounce_files.push((
+            bounce_path(&out, k),
+            encode(&img, format, args.exposure, args.tone_map)?,
+        ));
     }
     for (path, bytes, name) in &files {
         write_atomic(path, bytes)?;
@@ -232,8 +235,11 @@ pub fn run(args: &RenderArgs) -> Result<()> {
                 Renderer::Raster => "rasterized",
             },
             match format {
-                ImageFormat::Png => format!("PNG at {:+} EV", args.exposure),
+                ImageFormat::Png => {
+                    format!("PNG at {:+} EV, tone map {}", args.exposure, args.tone_map)
+                }
                 ImageFormat::Exr => "EXR, linear radiance in W/(m² sr)".to_string(),
+                ImageFormat::Hdr => "Radiance HDR, linear radiance in W/(m² sr)".to_string(),
             },
             name
         );
