@@ -196,7 +196,7 @@ mod tests {
         let s = sample();
         assert!(!s.scene.cameras.is_empty() && !s.scene.materials.is_empty());
         let bytes = saved(&s);
-        assert!(bytes.starts_with(b"RADSOL\0\x01\0\0\0"));
+        assert!(bytes.starts_with(b"RADSOL\0\x02\0\0\0"));
         let back = load(&bytes).unwrap();
         assert_eq!(back, s);
         // The rebuilt mesh matches.
@@ -257,11 +257,12 @@ mod tests {
             assert_eq!(e.kind, ErrorKind::Parse);
             assert_eq!(e.message, "not a radiosity solution file");
         }
-        let mut v2 = bytes.clone();
-        v2[7..11].copy_from_slice(&2u32.to_le_bytes());
-        let e = load(&v2).unwrap_err();
+        // Version 1 files (before materials had a specular part) are refused by name.
+        let mut v1 = bytes.clone();
+        v1[7..11].copy_from_slice(&1u32.to_le_bytes());
+        let e = load(&v1).unwrap_err();
         assert_eq!(e.kind, ErrorKind::Parse);
-        assert!(e.message.contains("version 2"), "{}", e.message);
+        assert!(e.message.contains("version 1"), "{}", e.message);
         let mut trailing = bytes.clone();
         trailing.push(0);
         assert_eq!(load(&trailing).unwrap_err().kind, ErrorKind::Parse);

@@ -687,6 +687,11 @@ impl Mesh {
         }
     }
 
+    /// The elements that use mesh vertex `v` (all of one surface), in element order.
+    pub fn vertex_element_ids(&self, v: usize) -> &[u32] {
+        &self.vertex_elements[v]
+    }
+
     /// Per-vertex values from per-element values: the area-weighted mean over the
     /// elements that share the vertex (all of one surface).
     pub fn vertex_values<T>(&self, element_values: &[T]) -> Vec<T>

@@ -265,38 +265,30 @@ impl<'a> Tracer<'a> {
             .map(|(&b, f)| (b - self.exitance[f.index()]).map(|c| c.max(0.0)))
             .collect();
         let nv = self.mesh.vertices.len();
-        let mut owner = vec![u32::MAX; nv];
-        for (e, vs) in self.mesh.element_vertices.iter().enumerate() {
-            let k = if self.mesh.element_kind[e] == crate::geometry::ElementKind::Triangle {
-                3
-            } else {
-                4
-            };
-            for &v in &vs[..k] {
-                if owner[v as usize] == u32::MAX {
-                    owner[v as usize] = e as u32;
+        let one = |v: usize| {
+            // A hair inside an element that uses the vertex: at a concave edge the
+            // neighbouring face would be seen exactly edge-on from the vertex itself, a
+            // value that only the vertex has (the limit from inside the face is what
+            // interpolation needs). Where the vertex lies on the line where an object
+            // stands on the face, the elements under the object see its inside: the
+            // first element whose point is not buried is used.
+            let x = self.mesh.vertices[v];
+            let mut last = (Rgb::ZERO, false);
+            for &e in self.mesh.vertex_element_ids(v) {
+                let e = e as usize;
+                let (h, back) = hc.gather_at(
+                    x + (self.mesh.element_centroid[e] - x) * 1e-4,
+                    self.mesh.element_normal[e],
+                    self.mesh.element_face[e],
+                    v as u64,
+                    &reflected,
+                );
+                last = (h, back <= MAX_BACK);
+                if last.1 {
+                    break;
                 }
             }
-        }
-        let one = |v: usize| {
-            let e = owner[v];
-            if e == u32::MAX {
-                return (Rgb::ZERO, false);
-            }
-            let e = e as usize;
-            // A hair inside the element: at a concave edge the neighbouring face would be
-            // seen exactly edge-on from the vertex itself, a value that only the vertex
-            // has (the limit from inside the face is what interpolation needs).
-            let x = self.mesh.vertices[v];
-            let x = x + (self.mesh.element_centroid[e] - x) * 1e-4;
-            let (h, back) = hc.gather_at(
-                x,
-                self.mesh.element_normal[e],
-                self.mesh.element_face[e],
-                v as u64,
-                &reflected,
-            );
-            (h, back <= MAX_BACK)
+            last
         };
         #[cfg(feature = "parallel")]
         let out: Vec<(Rgb, bool)> = {
