@@ -27,6 +27,10 @@ fn default_output(args: &RenderArgs) -> PathBuf {
     }
 }
 
+/// What a render works from: the scene, its mesh and solution, the views (camera and
+/// output path) and, with --bounces, the per-bounce radiosity terms (W/m²).
+type Loaded = (Scene, Mesh, Solution, Vec<(Camera, PathBuf)>, Vec<Vec<Rgb>>);
+
 /// Every view to render, checked before any solving: the chosen camera to OUTPUT, or
 /// with --all-cameras each of the scene's to OUTPUT-CAMERA.EXT.
 fn views(
@@ -111,13 +115,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let rep = Reporter::new(false);
 
     // Either a saved solution, or a solve now. The camera is checked before any solving.
-    let (scene, mesh, solution, views, bounce_terms): (
-        Scene,
-        Mesh,
-        Solution,
-        Vec<(Camera, PathBuf)>,
-        Vec<Vec<Rgb>>,
-    ) = if let Some(sol) = &args.solution {
+    let (scene, mesh, solution, views, bounce_terms): Loaded = if let Some(sol) = &args.solution {
         if args.bounces {
             bail!("--bounces needs a solve (the per-bounce terms are not saved); drop --solution");
         }
