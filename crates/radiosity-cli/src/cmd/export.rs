@@ -1,10 +1,10 @@
 //! `radiosity export`: solve (or load a saved solution) and write a mesh with baked
 //! per-vertex colours and radiosity (glTF binary or PLY).
 
-use super::{check_output_path, load_scene, solve_loaded, write_atomic};
+use super::{check_output_path, load_saved, load_scene, solve_loaded, write_atomic};
 use crate::args::ExportArgs;
 use crate::progress::Reporter;
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use radiosity::geometry::Mesh;
 use radiosity::render::bake::bake;
 use radiosity::scene::Scene;
@@ -25,31 +25,8 @@ pub fn run(args: &ExportArgs) -> Result<()> {
     let rep = Reporter::new(false);
 
     let (scene, mesh, radiosity): (Scene, Mesh, Vec<Rgb>) = if let Some(sol) = &args.solution {
-        if let Some(p) = &args.scene.scene {
-            bail!(
-                "--solution {} already holds its scene; drop the scene argument {}",
-                sol.display(),
-                p.display()
-            );
-        }
-        let t = Instant::now();
-        let bytes = std::fs::read(sol)
-            .with_context(|| format!("cannot read solution file {}", sol.display()))?;
-        let saved =
-            radiosity_io::solution::load(&bytes).with_context(|| format!("{}", sol.display()))?;
-        let scene = Scene::build(&saved.scene)?;
-        let mesh = Mesh::build(scene.geometry(), saved.mesh)?;
-        saved
-            .check_mesh(&mesh)
-            .with_context(|| format!("{}", sol.display()))?;
-        rep.record("load", t.elapsed());
-        eprintln!(
-            "solution: {} elements ({} / {})",
-            mesh.len(),
-            saved.method,
-            saved.solver
-        );
-        (scene, mesh, saved.radiosity)
+        let s = load_saved(sol, args.scene.scene.as_ref(), &rep)?;
+        (s.scene, s.mesh, s.solution.radiosity)
     } else {
         let (desc, scene, file) = load_scene(&args.scene, &rep)?;
         let s = solve_loaded(desc, scene, &file, &args.solve, &rep)?;

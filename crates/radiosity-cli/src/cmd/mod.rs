@@ -64,6 +64,57 @@ pub fn load_scene(args: &SceneArgs, rep: &Reporter) -> Result<(SceneDesc, Scene,
 }
 
 /// Load, mesh, compute form factors and solve.
+/// A solution saved by `radiosity solve --save`, rebuilt into its scene and mesh and
+/// checked against them.
+pub struct Saved {
+    pub scene: Scene,
+    pub mesh: radiosity::geometry::Mesh,
+    pub solution: radiosity::solve::Solution,
+    /// The scene's length unit (m), for camera flags given in scene units.
+    pub metres_per_unit: f64,
+}
+
+/// Read `--solution FILE`; `scene_arg` is the positional scene, which must be absent.
+pub fn load_saved(
+    path: &Path,
+    scene_arg: Option<&std::path::PathBuf>,
+    rep: &Reporter,
+) -> Result<Saved> {
+    if let Some(p) = scene_arg {
+        bail!(
+            "--solution {} already holds its scene; drop the scene argument {}",
+            path.display(),
+            p.display()
+        );
+    }
+    let t = Instant::now();
+    let bytes = std::fs::read(path)
+        .with_context(|| format!("cannot read solution file {}", path.display()))?;
+    let saved =
+        radiosity_io::solution::load(&bytes).with_context(|| format!("{}", path.display()))?;
+    let scene = Scene::build(&saved.scene)?;
+    let mesh = radiosity::geometry::Mesh::build(scene.geometry(), saved.mesh)?;
+    saved
+        .check_mesh(&mesh)
+        .with_context(|| format!("{}", path.display()))?;
+    rep.record("load", t.elapsed());
+    eprintln!(
+        "solution: {} elements ({} / {})",
+        mesh.len(),
+        saved.method,
+        saved.solver
+    );
+    Ok(Saved {
+        scene,
+        mesh,
+        solution: radiosity::solve::Solution {
+            radiosity: saved.radiosity,
+            irradiance: saved.irradiance,
+        },
+        metres_per_unit: saved.scene.metres_per_unit,
+    })
+}
+
 pub fn solve_scene(args: &SceneArgs, opts: &SolveOptions, rep: &Reporter) -> Result<Solved> {
     let (desc, scene, file) = load_scene(args, rep)?;
     solve_loaded(desc, scene, &file, opts, rep)

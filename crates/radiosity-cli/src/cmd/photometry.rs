@@ -1,7 +1,7 @@
 //! `radiosity photometry`: luminance and illuminance per element, a workplane
 //! illuminance grid and a false-colour view, from a solve or a saved solution.
 
-use super::{check_output_paths, load_scene, solve_loaded, write_atomic};
+use super::{check_output_paths, load_saved, load_scene, solve_loaded, write_atomic};
 use crate::args::{CameraArgs, SceneArgs, SolveOptions};
 use crate::progress::Reporter;
 use anyhow::{bail, Context, Result};
@@ -163,40 +163,14 @@ struct Solved {
 /// solving.
 fn solved(args: &PhotometryArgs, want_camera: bool, rep: &Reporter) -> Result<Solved> {
     if let Some(sol) = &args.solution {
-        if let Some(p) = &args.scene.scene {
-            bail!(
-                "--solution {} already holds its scene; drop the scene argument {}",
-                sol.display(),
-                p.display()
-            );
-        }
-        let t = Instant::now();
-        let bytes = std::fs::read(sol)
-            .with_context(|| format!("cannot read solution file {}", sol.display()))?;
-        let saved =
-            radiosity_io::solution::load(&bytes).with_context(|| format!("{}", sol.display()))?;
-        let scene = Scene::build(&saved.scene)?;
+        let s = load_saved(sol, args.scene.scene.as_ref(), rep)?;
         let camera = want_camera
-            .then(|| crate::config::camera(&scene, &args.camera, saved.scene.metres_per_unit))
+            .then(|| crate::config::camera(&s.scene, &args.camera, s.metres_per_unit))
             .transpose()?;
-        let mesh = Mesh::build(scene.geometry(), saved.mesh)?;
-        saved
-            .check_mesh(&mesh)
-            .with_context(|| format!("{}", sol.display()))?;
-        rep.record("load", t.elapsed());
-        eprintln!(
-            "solution: {} elements ({} / {})",
-            mesh.len(),
-            saved.method,
-            saved.solver
-        );
         Ok(Solved {
-            scene,
-            mesh,
-            solution: Solution {
-                radiosity: saved.radiosity,
-                irradiance: saved.irradiance,
-            },
+            scene: s.scene,
+            mesh: s.mesh,
+            solution: s.solution,
             camera,
         })
     } else {

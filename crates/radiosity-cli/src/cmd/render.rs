@@ -1,9 +1,9 @@
 //! `radiosity render`: solve (or load a saved solution) and write an image.
 
-use super::{check_output_path, load_scene, solve_loaded, write_atomic};
+use super::{check_output_path, load_saved, load_scene, solve_loaded, write_atomic};
 use crate::args::{RenderArgs, Renderer};
 use crate::progress::Reporter;
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use radiosity::geometry::Mesh;
 use radiosity::render::raytrace::{GatherSettings, Shading, TraceSettings, Tracer};
 use radiosity::render::{render, RenderSettings};
@@ -119,35 +119,9 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         if args.bounces {
             bail!("--bounces needs a solve (the per-bounce terms are not saved); drop --solution");
         }
-        if let Some(p) = &args.scene.scene {
-            bail!(
-                "--solution {} already holds its scene; drop the scene argument {}",
-                sol.display(),
-                p.display()
-            );
-        }
-        let t = Instant::now();
-        let bytes = std::fs::read(sol)
-            .with_context(|| format!("cannot read solution file {}", sol.display()))?;
-        let saved =
-            radiosity_io::solution::load(&bytes).with_context(|| format!("{}", sol.display()))?;
-        let scene = Scene::build(&saved.scene)?;
-        let views = views(args, &scene, saved.scene.metres_per_unit, &out)?;
-        let mesh = Mesh::build(scene.geometry(), saved.mesh)?;
-        saved
-            .check_mesh(&mesh)
-            .with_context(|| format!("{}", sol.display()))?;
-        rep.record("load", t.elapsed());
-        eprintln!(
-            "solution: {} elements ({} / {})",
-            mesh.len(),
-            saved.method,
-            saved.solver
-        );
-        let solution = Solution {
-            radiosity: saved.radiosity,
-            irradiance: saved.irradiance,
-        };
+        let s = load_saved(sol, args.scene.scene.as_ref(), &rep)?;
+        let views = views(args, &s.scene, s.metres_per_unit, &out)?;
+        let (scene, mesh, solution) = (s.scene, s.mesh, s.solution);
         (scene, mesh, solution, views, Vec::new())
     } else {
         let (desc, scene, file) = load_scene(&args.scene, &rep)?;
