@@ -66,16 +66,19 @@ fn views(
     Ok(v)
 }
 
+/// OUTPUT-SUFFIX.EXT next to OUTPUT.
+fn suffixed(out: &Path, suffix: &str) -> PathBuf {
+    let part = |s: Option<&std::ffi::OsStr>| s.map(|s| s.to_string_lossy().to_string());
+    let (stem, ext) = (part(out.file_stem()), part(out.extension()));
+    out.with_file_name(format!(
+        "{}-{suffix}.{}",
+        stem.unwrap_or_default(),
+        ext.unwrap_or_default()
+    ))
+}
+
 /// OUTPUT-camera.EXT, the camera's name made safe for a file name.
 fn camera_path(out: &Path, camera: &str) -> PathBuf {
-    let stem = out
-        .file_stem()
-        .map(|s| s.to_string_lossy().to_string())
-        .unwrap_or_default();
-    let ext = out
-        .extension()
-        .map(|s| s.to_string_lossy().to_string())
-        .unwrap_or_default();
     let safe: String = camera
         .chars()
         .map(|c| {
@@ -86,19 +89,11 @@ fn camera_path(out: &Path, camera: &str) -> PathBuf {
             }
         })
         .collect();
-    out.with_file_name(format!("{stem}-{safe}.{ext}"))
+    suffixed(out, &safe)
 }
 
 fn bounce_path(out: &Path, k: usize) -> PathBuf {
-    let stem = out
-        .file_stem()
-        .map(|s| s.to_string_lossy().to_string())
-        .unwrap_or_default();
-    let ext = out
-        .extension()
-        .map(|s| s.to_string_lossy().to_string())
-        .unwrap_or_default();
-    out.with_file_name(format!("{stem}-bounce{k}.{ext}"))
+    suffixed(out, &format!("bounce{k}"))
 }
 
 pub fn run(args: &RenderArgs) -> Result<()> {
