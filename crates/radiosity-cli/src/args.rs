@@ -150,8 +150,8 @@ pub struct InspectArgs {
 
 #[derive(Args, Debug, Clone)]
 pub struct SceneArgs {
-    /// Scene file: .obj (with its .mtl) or .toml (the native scene file,
-    /// docs/scene-file.md), or a built-in scene: builtin:cornell, builtin:interior[:DETAIL]
+    /// Scene file: .obj (with its .mtl), .gltf/.glb, a Mitsuba 3 .xml, or .toml (the
+    /// native scene file, docs/scene-file.md), or a built-in scene: builtin:cornell, builtin:interior[:DETAIL]
     /// (a generated furnished room, about 35 000 triangles × DETAIL). Omitted: the
     /// built-in Cornell box.
     pub scene: Option<PathBuf>,
