@@ -611,6 +611,38 @@ impl Bvh {
             .is_some()
     }
 
+    /// Kernel-weighted visibility of `points` on a surface of unit normal `ny`, seen from
+    /// `x` on a surface of unit normal `nx` (all in metres): `(seen, total)` with
+    /// `total = Σ w_k` and `seen` the same sum over the points whose segment from `x` is not
+    /// blocked (`skip` as for [`Bvh::occluded`]), `w_k = (nx·d)(−ny·d)/|d|⁴` for
+    /// `d = y_k − x` (the point-to-point kernel `cos θ_x cos θ_y / r²` up to a constant).
+    /// Points not in front of both surfaces weigh nothing. `seen / total` is the visible
+    /// fraction of a polygon sampled at `points`: exact when it is wholly visible or wholly
+    /// hidden, the kernel-weighted ratio in between.
+    pub fn weighted_visibility(
+        &self,
+        x: Vec3,
+        nx: Vec3,
+        ny: Vec3,
+        points: impl IntoIterator<Item = Vec3>,
+        skip: impl Fn(u32) -> bool,
+    ) -> (f64, f64) {
+        let (mut seen, mut total) = (0.0, 0.0);
+        for y in points {
+            let d = y - x;
+            let r2 = d.length_squared();
+            let w = d.dot(nx) * -d.dot(ny) / (r2 * r2);
+            if !(w > 0.0 && w.is_finite()) {
+                continue;
+            }
+            total += w;
+            if !self.occluded(&Ray::new(x, d), 1e-9, 1.0 - 1e-9, &skip) {
+                seen += w;
+            }
+        }
+        (seen, total)
+    }
+
     /// [`Bvh::closest_hit`] without a skip rule, also counting the work done.
     pub fn closest_hit_stats(
         &self,

@@ -36,7 +36,7 @@
 //! through it.
 
 use super::Convention;
-use crate::accel::{Bvh, Ray};
+use crate::accel::Bvh;
 use crate::error::{Error, ErrorKind, Result};
 use crate::formfactor::analytic::point_to_polygon;
 use crate::geometry::polygon::{centroid, clip_to_halfspace, point_at};
@@ -332,34 +332,19 @@ impl<'a> IrradianceProbe<'a> {
             return 1.0;
         }
         let nj = self.mesh.element_normal[j];
-        // (kernel weight, visible) of the segment from x to y; None when y is not seen
-        // from x's front or from the element's front.
-        let ray = |y: Vec3| {
-            let d = y - x;
-            let r2 = d.length_squared();
-            let w = d.dot(n) * -d.dot(nj) / (r2 * r2);
-            if !(w > 0.0 && w.is_finite()) {
-                return None;
-            }
-            let ray = Ray {
-                origin: x,
-                direction: d,
-            };
-            Some((w, !self.bvh.occluded(&ray, 1e-9, 1.0 - 1e-9, skip)))
-        };
-        let (mut seen, mut total) = (0.0, 0.0);
-        for &(u, v) in &self.samples {
-            if let Some((w, visible)) = ray(point_at(points, u, v)) {
-                total += w;
-                seen += if visible { w } else { 0.0 };
-            }
-        }
+        let at = |u: f64, v: f64| point_at(points, u, v);
+        let (mut seen, mut total) = self.bvh.weighted_visibility(
+            x,
+            n,
+            nj,
+            self.samples.iter().map(|&(u, v)| at(u, v)),
+            skip,
+        );
         if total == 0.0 {
             // Every point was behind x's plane: the visible sliver is judged by its centre.
-            if let Some((w, visible)) = ray(centroid(clipped)) {
-                total = w;
-                seen = if visible { w } else { 0.0 };
-            }
+            (seen, total) = self
+                .bvh
+                .weighted_visibility(x, n, nj, [centroid(clipped)], skip);
         }
         if total > 0.0 {
             seen / total

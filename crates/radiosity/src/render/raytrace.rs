@@ -456,26 +456,16 @@ impl<'a> Tracer<'a> {
             if !(ff > 0.0) {
                 continue;
             }
-            let skip = self.skips(f, em.face);
-            let (mut wsum, mut vis) = (0.0, 0.0);
-            for i in 0..k {
-                for j in 0..k {
-                    let r = mix64(seed ^ ((ei as u64) << 40) ^ ((i * k + j) as u64) << 20);
-                    let u = (i as f64 + unit(r)) / k as f64;
-                    let v = (j as f64 + unit(mix64(r))) / k as f64;
-                    let y = point_at(&em.points, u, v);
-                    let d = y - x;
-                    let r2 = d.length_squared();
-                    let w = (d.dot(n) * -d.dot(em.normal)).max(0.0) / (r2 * r2);
-                    if !(w > 0.0) {
-                        continue;
-                    }
-                    wsum += w;
-                    if !self.bvh.occluded(&Ray::new(x, d), 1e-9, 1.0 - 1e-9, &skip) {
-                        vis += w;
-                    }
-                }
-            }
+            let points = (0..k * k).map(|s| {
+                let (i, j) = (s / k, s % k);
+                let r = mix64(seed ^ ((ei as u64) << 40) ^ ((i * k + j) as u64) << 20);
+                let u = (i as f64 + unit(r)) / k as f64;
+                let v = (j as f64 + unit(mix64(r))) / k as f64;
+                point_at(&em.points, u, v)
+            });
+            let (vis, wsum) =
+                self.bvh
+                    .weighted_visibility(x, n, em.normal, points, self.skips(f, em.face));
             let v = if wsum > 0.0 { vis / wsum } else { 1.0 };
             h += em.exitance * (ff * v);
         }
