@@ -155,12 +155,6 @@ pub struct Tracer<'a> {
     tri_face: Vec<u32>,
     /// The other side of a two-sided face, or `NONE`.
     twin: Vec<u32>,
-    /// Per face: emitted exitance M = π L_e, W/m².
-    exitance: Vec<Rgb>,
-    /// Per face: diffuse reflectance.
-    reflectance: Vec<Rgb>,
-    /// Per face: the specular part traced on top.
-    specular: Vec<Specular>,
     emitters: Vec<Emitter>,
     /// Radiosity per mesh vertex, W/m².
     vertex_radiosity: Vec<Rgb>,
@@ -202,16 +196,9 @@ impl<'a> Tracer<'a> {
                 twin[f - 1] = f as u32;
             }
         }
-        let mut exitance = Vec::with_capacity(nf);
-        let mut reflectance = Vec::with_capacity(nf);
-        let mut specular = Vec::with_capacity(nf);
         let mut emitters = Vec::new();
         for (f, face) in g.faces.iter().enumerate() {
-            let m = &scene.materials()[scene.face_material(FaceId(f as u32)).index()];
-            let e = m.emission * PI;
-            exitance.push(e);
-            reflectance.push(m.reflectance);
-            specular.push(m.specular);
+            let e = scene.face_emission(FaceId(f as u32));
             if !e.is_zero() {
                 emitters.push(Emitter {
                     face: f as u32,
@@ -232,9 +219,6 @@ impl<'a> Tracer<'a> {
             bvh,
             tri_face,
             twin,
-            exitance,
-            reflectance,
-            specular,
             emitters,
             vertex_radiosity,
             vertex_indirect: Vec::new(),
@@ -262,7 +246,7 @@ impl<'a> Tracer<'a> {
             .radiosity
             .iter()
             .zip(&self.mesh.element_face)
-            .map(|(&b, f)| (b - self.exitance[f.index()]).map(|c| c.max(0.0)))
+            .map(|(&b, &f)| (b - self.scene.face_emission(f)).map(|c| c.max(0.0)))
             .collect();
         let nv = self.mesh.vertices.len();
         let one = |v: usize| {
@@ -358,7 +342,7 @@ impl<'a> Tracer<'a> {
         } else {
             (f, front)
         };
-        let spec = self.specular[face as usize];
+        let spec = self.scene.face_specular(FaceId(face));
         let mut out = Rgb::ZERO;
         if front && !matches!(spec, Specular::Dielectric { .. }) {
             out += self.shade(face, p, seed);
@@ -426,7 +410,7 @@ impl<'a> Tracer<'a> {
 
     /// Whether a hit key needs rays traced per sample (mirrors and glass).
     fn is_specular(&self, key: u32) -> bool {
-        key < BACK && !self.specular[key as usize].is_none()
+        key < BACK && !self.scene.face_specular(FaceId(key)).is_none()
     }
 
     /// Radiosity interpolated at point `x` of face `f`, W/m².
@@ -505,7 +489,7 @@ impl<'a> Tracer<'a> {
                 let d = t * (s * phi.cos()) + b * (s * phi.sin()) + n * (1.0 - u).max(0.0).sqrt();
                 let (key, y) = self.hit(&Ray::new(x, d), f);
                 if key < BACK {
-                    sum += self.radiosity_at(key, y) - self.exitance[key as usize];
+                    sum += self.radiosity_at(key, y) - self.scene.face_emission(FaceId(key));
                 }
             }
         }
@@ -519,7 +503,9 @@ impl<'a> Tracer<'a> {
             Shading::FinalGather(gs) => {
                 let h = self.direct(f, x, gs.shadow_samples, seed)
                     + self.indirect(f, x, gs.indirect_samples, seed);
-                (self.exitance[f as usize] + self.reflectance[f as usize].mul_rgb(h)) / PI
+                (self.scene.face_emission(FaceId(f))
+                    + self.scene.face_reflectance(FaceId(f)).mul_rgb(h))
+                    / PI
             }
         }
     }
@@ -649,9 +635,8 @@ impl<'a> Tracer<'a> {
             let mut sum = Vec3::ZERO;
             let mut same = true;
             for k in 0..s * s {
-                let (sx, sy) = ((k % s) as f64 + 0.5, (k / s) as f64 + 0.5);
-                let ray = view.ray(px as f64 + sx / s as f64, py as f64 + sy / s as f64);
-                let (key, p) = self.hit(&ray, NONE);
+                let (sx, sy) = grid_point(px, py, k, s);
+                let (key, p) = self.hit(&view.ray(sx, sy), NONE);
                 if k == 0 {
                     first = key;
                 } else if key != first {
@@ -664,9 +649,8 @@ impl<'a> Tracer<'a> {
                 if self.is_specular(first) {
                     let mut acc = Rgb::ZERO;
                     for k in 0..s * s {
-                        let (sx, sy) = ((k % s) as f64 + 0.5, (k / s) as f64 + 0.5);
-                        let ray = view.ray(px as f64 + sx / s as f64, py as f64 + sy / s as f64);
-                        acc += self.trace(&ray, NONE, 0, 1.0, mix64(seed ^ k as u64));
+                        let (sx, sy) = grid_point(px, py, k, s);
+                        acc += self.trace(&view.ray(sx, sy), NONE, 0, 1.0, mix64(seed ^ k as u64));
                     }
                     return acc / (s * s) as f64;
                 }
@@ -677,17 +661,16 @@ impl<'a> Tracer<'a> {
         let e = settings.edge_samples;
         let mut groups: Vec<(u32, usize, Vec3)> = Vec::new();
         let mut inside = vec![0usize; cover.len()];
+        let mut keys = Vec::with_capacity(e * e);
         for k in 0..e * e {
-            let (sx, sy) = (
-                px as f64 + ((k % e) as f64 + 0.5) / e as f64,
-                py as f64 + ((k / e) as f64 + 0.5) / e as f64,
-            );
+            let (sx, sy) = grid_point(px, py, k, e);
             for (c, &(i, _)) in cover.iter().enumerate() {
                 if projected[i].contains(sx, sy) {
                     inside[c] += 1;
                 }
             }
             let (key, p) = self.hit(&view.ray(sx, sy), NONE);
+            keys.push(key);
             match groups.iter_mut().find(|g| g.0 == key) {
                 Some(g) => {
                     g.1 += 1;
@@ -734,15 +717,10 @@ impl<'a> Tracer<'a> {
                 let v = if self.is_specular(g.0) {
                     // Mirrors and glass: every sample's own path, averaged.
                     let mut acc = Rgb::ZERO;
-                    for k in 0..e * e {
-                        let (sx, sy) = (
-                            px as f64 + ((k % e) as f64 + 0.5) / e as f64,
-                            py as f64 + ((k / e) as f64 + 0.5) / e as f64,
-                        );
+                    for (k, _) in keys.iter().enumerate().filter(|(_, &key)| key == g.0) {
+                        let (sx, sy) = grid_point(px, py, k, e);
                         let ray = view.ray(sx, sy);
-                        if self.hit(&ray, NONE).0 == g.0 {
-                            acc += self.trace(&ray, NONE, 0, 1.0, mix64(seed ^ k as u64));
-                        }
+                        acc += self.trace(&ray, NONE, 0, 1.0, mix64(seed ^ k as u64));
                     }
                     acc / g.1 as f64
                 } else {
@@ -755,12 +733,7 @@ impl<'a> Tracer<'a> {
             // there on a finer grid (no rays needed to test them) and trace a few.
             let m = 32;
             let outside: Vec<(f64, f64)> = (0..m * m)
-                .map(|k| {
-                    (
-                        px as f64 + ((k % m) as f64 + 0.5) / m as f64,
-                        py as f64 + ((k / m) as f64 + 0.5) / m as f64,
-                    )
-                })
+                .map(|k| grid_point(px, py, k, m))
                 .filter(|&(sx, sy)| !cover.iter().any(|&(i, _)| projected[i].contains(sx, sy)))
                 .collect();
             let step = outside.len().div_ceil(16).max(1);
@@ -785,6 +758,16 @@ impl<'a> Tracer<'a> {
         }
         value
     }
+}
+
+/// Centre of cell `k` (row-major) of an `n × n` grid over pixel (px, py), in pixel
+/// coordinates.
+#[inline]
+fn grid_point(px: usize, py: usize, k: usize, n: usize) -> (f64, f64) {
+    (
+        px as f64 + ((k % n) as f64 + 0.5) / n as f64,
+        py as f64 + ((k / n) as f64 + 0.5) / n as f64,
+    )
 }
 
 /// Interpolate per-vertex values at point `x` of face `f`.

@@ -599,4 +599,8 @@ impl Scene {
     pub fn face_reflectance(&self, f: FaceId) -> Rgb {
         self.materials[self.face_material[f.index()].index()].reflectance
     }
+    /// The specular part of a face's material (what the ray tracer adds).
+    pub fn face_specular(&self, f: FaceId) -> super::desc::Specular {
+        self.materials[self.face_material[f.index()].index()].specular
+    }
 }
