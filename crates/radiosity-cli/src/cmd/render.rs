@@ -158,7 +158,11 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         Renderer::Raytrace => Some(Tracer::new(&scene, &mesh, &solution, shading)?),
         Renderer::Raster => None,
     };
-    let verts = mesh.vertex_values(&solution.radiosity);
+    // The tracer interpolates from its own vertex values; the rasterizer needs them here.
+    let verts = match tracer {
+        Some(_) => Vec::new(),
+        None => mesh.vertex_values(&solution.radiosity),
+    };
     let mut files = Vec::new();
     for (cam, path) in &views {
         let image = match &tracer {
