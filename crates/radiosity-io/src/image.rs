@@ -105,10 +105,7 @@ pub fn write_png(
     check_exposure(exposure_ev)?;
     let (w, h) = check_image(image)?;
     let bytes = radiosity::render::tonemap::to_srgb8_with(image, exposure_ev, tone_map);
-    use image::ImageEncoder;
-    image::codecs::png::PngEncoder::new(out)
-        .write_image(&bytes, w, h, image::ExtendedColorType::Rgb8)
-        .map_err(|e| io_error("PNG", e))
+    write_rgb8_png(&bytes, w, h, out)
 }
 
 /// Write a linear RGB float32 OpenEXR of the radiance, W/(m² sr) (values are rounded to
@@ -380,24 +377,7 @@ fn check_exposure(exposure_ev: f64) -> Result<()> {
 
 /// Width and height as `u32`, after checking the image is non-empty and consistent.
 fn check_image(image: &Image) -> Result<(u32, u32)> {
-    if image.width == 0 || image.height == 0 {
-        return Err(Error::new(
-            ErrorKind::InvalidConfig,
-            format!(
-                "cannot write an image of {}×{} pixels",
-                image.width, image.height
-            ),
-        ));
-    }
-    let (Ok(w), Ok(h)) = (u32::try_from(image.width), u32::try_from(image.height)) else {
-        return Err(Error::new(
-            ErrorKind::InvalidConfig,
-            format!(
-                "image of {}×{} pixels is too large to write",
-                image.width, image.height
-            ),
-        ));
-    };
+    let (w, h) = check_size(image.width, image.height)?;
     if image.width.checked_mul(image.height) != Some(image.pixels.len()) {
         return Err(Error::new(
             ErrorKind::Mismatch,
@@ -410,6 +390,32 @@ fn check_image(image: &Image) -> Result<(u32, u32)> {
         ));
     }
     Ok((w, h))
+}
+
+/// An image size as `u32` width and height: non-empty and at most 2³² − 1 a side
+/// ([`ErrorKind::InvalidConfig`] otherwise).
+pub(crate) fn check_size(width: usize, height: usize) -> Result<(u32, u32)> {
+    if width == 0 || height == 0 {
+        return Err(Error::new(
+            ErrorKind::InvalidConfig,
+            format!("cannot write an image of {width}×{height} pixels"),
+        ));
+    }
+    let (Ok(w), Ok(h)) = (u32::try_from(width), u32::try_from(height)) else {
+        return Err(Error::new(
+            ErrorKind::InvalidConfig,
+            format!("image of {width}×{height} pixels is too large to write"),
+        ));
+    };
+    Ok((w, h))
+}
+
+/// PNG-encode 8-bit RGB bytes (`3 × w × h` of them) into `out`.
+pub(crate) fn write_rgb8_png(bytes: &[u8], w: u32, h: u32, out: &mut impl Write) -> Result<()> {
+    use image::ImageEncoder;
+    image::codecs::png::PngEncoder::new(out)
+        .write_image(bytes, w, h, image::ExtendedColorType::Rgb8)
+        .map_err(|e| io_error("PNG", e))
 }
 
 fn io_error(format: &str, e: image::ImageError) -> Error {

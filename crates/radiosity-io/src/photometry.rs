@@ -136,21 +136,7 @@ pub fn write_grid_csv(
 /// ([`ErrorKind::InvalidConfig`]); a buffer that is not `3 × width × height` bytes
 /// ([`ErrorKind::Mismatch`]); encoding failures ([`ErrorKind::Io`]).
 pub fn encode_rgb8_png(image: &Rgb8Image) -> Result<Vec<u8>> {
-    let (Ok(w), Ok(h)) = (u32::try_from(image.width), u32::try_from(image.height)) else {
-        return Err(Error::new(
-            ErrorKind::InvalidConfig,
-            format!(
-                "image of {}×{} pixels is too large to write",
-                image.width, image.height
-            ),
-        ));
-    };
-    if w == 0 || h == 0 {
-        return Err(Error::new(
-            ErrorKind::InvalidConfig,
-            format!("cannot write an image of {w}×{h} pixels"),
-        ));
-    }
+    let (w, h) = crate::image::check_size(image.width, image.height)?;
     if image
         .width
         .checked_mul(image.height)
@@ -168,10 +154,7 @@ pub fn encode_rgb8_png(image: &Rgb8Image) -> Result<Vec<u8>> {
         ));
     }
     let mut out = Vec::new();
-    use image::ImageEncoder;
-    image::codecs::png::PngEncoder::new(&mut out)
-        .write_image(&image.data, w, h, image::ExtendedColorType::Rgb8)
-        .map_err(|e| Error::new(ErrorKind::Io, format!("cannot write PNG image: {e}")))?;
+    crate::image::write_rgb8_png(&image.data, w, h, &mut out)?;
     Ok(out)
 }
 
