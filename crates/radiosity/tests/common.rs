@@ -2,16 +2,26 @@
 #![allow(dead_code)]
 
 use radiosity::geometry::{FaceId, Mesh, MeshSettings};
-use radiosity::scene::{FaceDesc, MaterialDesc, ObjectDesc, Scene, SceneDesc};
+use radiosity::scene::{FaceDesc, MaterialDesc, ObjectDesc, Scene, SceneDesc, Specular};
 use radiosity::{Rgb, SourceLoc, Vec3};
 
-/// A scene of quads, each its own object, with one material per quad.
+/// A scene of quads, each its own object, with one material per quad: (corners,
+/// reflectance, emitted radiance in W/(m² sr)).
 pub fn quads(quads: &[([Vec3; 4], Rgb, Rgb)]) -> Scene {
+    let list: Vec<_> = quads
+        .iter()
+        .map(|&(q, r, e)| (q, r, e, Specular::None))
+        .collect();
+    specular_quads(&list)
+}
+
+/// [`quads`] whose materials also have a specular part.
+pub fn specular_quads(quads: &[([Vec3; 4], Rgb, Rgb, Specular)]) -> Scene {
     let mut d = SceneDesc {
         metres_per_unit: 1.0,
         ..Default::default()
     };
-    for (k, (q, refl, emit)) in quads.iter().enumerate() {
+    for (k, (q, refl, emit, spec)) in quads.iter().enumerate() {
         let base = d.positions.len() as u32;
         d.positions.extend_from_slice(q);
         d.materials.push(MaterialDesc {
@@ -20,7 +30,7 @@ pub fn quads(quads: &[([Vec3; 4], Rgb, Rgb)]) -> Scene {
             emission: *emit,
             two_sided: false,
             source: SourceLoc::default(),
-            specular: Default::default(),
+            specular: *spec,
         });
         d.objects.push(ObjectDesc {
             name: format!("quad{k}"),

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{closed_cube, quads};
+use common::{closed_cube, quads, specular_quads};
 use radiosity::geometry::{Mesh, MeshSettings};
 use radiosity::render::raytrace::{GatherSettings, Shading, TraceSettings, Tracer};
 use radiosity::render::{render, RenderSettings};
@@ -277,34 +277,6 @@ fn traced_and_rasterized_cornell_box_agree_and_threads_do_not_matter() {
         (m_gather / m_raster - 1.0).abs() < 0.05,
         "means: rasterized {m_raster}, gathered {m_gather}"
     );
-}
-
-fn specular_quads(list: &[([Vec3; 4], Rgb, Rgb, radiosity::scene::Specular)]) -> Scene {
-    use radiosity::scene::{FaceDesc, MaterialDesc, ObjectDesc, SceneDesc};
-    let mut d = SceneDesc {
-        metres_per_unit: 1.0,
-        ..Default::default()
-    };
-    for (k, (q, refl, emit, spec)) in list.iter().enumerate() {
-        let base = d.positions.len() as u32;
-        d.positions.extend_from_slice(q);
-        d.materials.push(MaterialDesc {
-            name: format!("m{k}"),
-            reflectance: *refl,
-            emission: *emit,
-            specular: *spec,
-            ..Default::default()
-        });
-        d.objects.push(ObjectDesc {
-            name: format!("q{k}"),
-            faces: vec![FaceDesc {
-                vertices: vec![base, base + 1, base + 2, base + 3],
-                material: k as u32,
-                ..Default::default()
-            }],
-        });
-    }
-    Scene::build(&d).unwrap()
 }
 
 /// Radiance of the centre pixel with the solution B = π × emitted radiance (so an emitter
