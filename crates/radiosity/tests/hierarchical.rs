@@ -303,11 +303,27 @@ fn clusters_keep_links_linear_in_input_faces() {
             h.links
         );
         assert!(o.energy.relative_error < 1e-3, "{:?}", o.energy);
-        // Closed: what escapes is the clusters' approximation (they spread what they
-        // receive by projected area, blind to each member's position), measured here.
+        // Closed: what "escapes" (Σ A B (1 − Σ_j F_ij) over the leaves) is the clusters'
+        // approximation (they spread what they receive by projected area, blind to each
+        // member's position). Regression: when refinement passes re-tested cluster links
+        // by their own Monte Carlo factors, the links kept were biased low and 1.6–2.2 %
+        // escaped here; re-tested by the rule that made them, 0.3–0.8 %.
         let esc = o.energy.escaped.max_channel() / o.energy.emitted.max_channel();
         eprintln!("k = {k}: the closed box lets {:.2} % escape", 100.0 * esc);
-        assert!(esc.abs() < 0.05, "a closed box lets {esc} escape");
+        assert!(esc.abs() < 0.012, "a closed box lets {esc} escape");
+        // Closed, every row sums to 1, so the area-weighted mean is 1 whatever the links
+        // (each pair of faces is covered once and the factors are unbiased), unless the
+        // links kept are a biased selection of their noisy estimates.
+        let area: f64 = o.system.area.iter().sum();
+        let mean_rs: f64 = (o.row_sums.iter().zip(&o.system.area))
+            .map(|(r, a)| r * a)
+            .sum::<f64>()
+            / area;
+        eprintln!("k = {k}: area-weighted row sum {mean_rs:.5}");
+        assert!(
+            (mean_rs - 1.0).abs() < 0.004,
+            "area-weighted row sum {mean_rs}"
+        );
         faces.push(n as f64);
         links.push(h.links as f64);
         // Power per wall: the six walls are every sixth quad.

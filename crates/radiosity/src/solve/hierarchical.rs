@@ -27,9 +27,19 @@
 //! whose bounding spheres are apart. Each link stores
 //! `S_pq = A_p F_pq = A_q F_qp` (m²), so both directions share one number and energy is
 //! conserved exactly. Between two elements S is the unoccluded factor from the same
-//! error-controlled contour/area quadrature as [`crate::viewfactor`]; with a cluster on
-//! either side it is `P_p(ω) P_q(−ω) / (π d²)`. Either way it is multiplied by the
-//! visible fraction sampled by rays through the BVH (a fraction, not a yes/no).
+//! error-controlled contour/area quadrature as [`crate::viewfactor`], multiplied by the
+//! visible fraction sampled by rays through the BVH (a fraction, not a yes/no); with a
+//! cluster on either side it is a Monte Carlo estimate over member point pairs, which
+//! counts orientation and occlusion together.
+//!
+//! **No selection by noise.** A refinement pass re-tests a link with a cluster by the
+//! same deterministic rule that made it (the bound of [`Hierarchical::estimate`] and the
+//! size-to-distance variation), never by the link's own Monte Carlo factor or visible
+//! fraction: were a link refined when its estimate happened to come out high and kept
+//! when it came out low, the links that stay would be biased low as a set. On
+//! `builtin:interior` that selection cost 0.6 % of all form-factor mass (area-weighted
+//! row sum 0.9431 against 0.9495 with 4× the rays) and up to 3–4 % of single objects'
+//! power.
 //!
 //! **Solve.** A solve alternates **gather** sweeps (every link carries radiosity both ways;
 //! then **push–pull**: irradiance pushed down to the leaves, `B = E + ρ H` there,
@@ -879,13 +889,18 @@ impl<'a> Hierarchical<'a> {
         let mut pending = Vec::new();
         let mut changed = false;
         for l in old {
-            // A partly hidden pair has a shadow edge across it: full variation.
-            let variation = if l.v > 0.0 && l.v < 1.0 {
-                1.0
+            let (na, nb) = (&self.nodes[l.a as usize], &self.nodes[l.b as usize]);
+            let (s, variation) = if na.is_cluster() || nb.is_cluster() {
+                // The rule that made it, not its own Monte Carlo factor or visible
+                // fraction (see the module documentation).
+                (self.estimate(l.a, l.b), self.variation(l.a, l.b))
+            } else if l.v > 0.0 && l.v < 1.0 {
+                // A partly hidden pair has a shadow edge across it: full variation.
+                (l.s, 1.0)
             } else {
-                self.variation(l.a, l.b)
+                (l.s, self.variation(l.a, l.b))
             };
-            let err = self.link_error(l.a, l.b, l.s, variation);
+            let err = self.link_error(l.a, l.b, s, variation);
             if err > self.config.threshold && self.split_link(l.a, l.b, &mut pending) {
                 changed = true;
             } else if l.cheap && err >= CHEAP * self.config.threshold {
