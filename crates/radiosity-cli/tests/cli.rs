@@ -1267,6 +1267,8 @@ fn hierarchical_solver_and_builtin_scenes() {
             "2000",
             "--csv",
             "out.csv",
+            "--json",
+            "out.json",
         ],
     );
     run.assert_ok();
@@ -1275,6 +1277,15 @@ fn hierarchical_solver_and_builtin_scenes() {
     let (header, rows) = read_csv(&dir.path.join("out.csv"));
     assert!(header.iter().any(|h| h == "radiosity_r_w_m2"), "{header:?}");
     assert!(rows.len() > 1000, "{} elements", rows.len());
+    // The summary carries the hierarchy: more leaves than faces, links, the threshold.
+    let j: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path.join("out.json")).unwrap()).unwrap();
+    assert_eq!(j["solver"]["name"], "hierarchical");
+    let h = &j["hierarchy"];
+    let n = |k: &str| f(&h[k], k);
+    assert!(n("leaves") >= 2000.0 && n("links") > n("leaves"), "{h}");
+    assert!(n("refinement_passes") >= 1.0, "{h}");
+    assert!(n("threshold_w_m2") > 0.0 && n("memory_bytes") > 0.0, "{h}");
     assert_fails_cleanly(
         &dir,
         &["solve", "builtin:nope"],

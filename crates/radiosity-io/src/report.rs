@@ -153,6 +153,15 @@ pub fn summary_json(
             "converged": last.map(|p| p.residual < config.stop.tolerance).unwrap_or(true),
             "residual_history": o.history.iter().map(|p| p.residual).collect::<Vec<_>>(),
         },
+        "hierarchy": o.hierarchy.map(|h| serde_json::json!({
+            "nodes": h.nodes,
+            "clusters": h.clusters,
+            "leaves": h.leaves,
+            "links": h.links,
+            "refinement_passes": h.passes,
+            "memory_bytes": h.memory_bytes,
+            "threshold_w_m2": h.threshold,
+        })),
         "timing": {
             "total_seconds": total_seconds,
             "threads": threads,

@@ -37,9 +37,9 @@
 //! size-to-distance variation), never by the link's own Monte Carlo factor or visible
 //! fraction: were a link refined when its estimate happened to come out high and kept
 //! when it came out low, the links that stay would be biased low as a set. On
-//! `builtin:interior` that selection cost 0.6 % of all form-factor mass (area-weighted
-//! row sum 0.9431 against 0.9495 with 4× the rays) and up to 3–4 % of single objects'
-//! power.
+//! `builtin:interior:1` that selection cost 0.6 % of all form-factor mass (area-weighted
+//! row sum 0.9431 with 16 rays per cluster link against 0.9495 with 64) and up to 3–4 %
+//! of single objects' power; re-tested by the rule, 16 rays agree with 64.
 //!
 //! **Solve.** A solve alternates **gather** sweeps (every link carries radiosity both ways;
 //! then **push–pull**: irradiance pushed down to the leaves, `B = E + ρ H` there,
