@@ -217,7 +217,8 @@ pub struct SolveOptions {
     /// [default: 1].
     #[arg(long, value_name = "S")]
     pub seed: Option<u64>,
-    /// Solver [default: jacobi].
+    /// Solver [default: hierarchical for meshes of more than 10 000 elements or whose dense
+    /// form factor matrix exceeds --memory-budget, else jacobi].
     #[arg(long, value_enum)]
     pub solver: Option<SolverArg>,
     /// Stop when the residual is below this fraction of the emitted power

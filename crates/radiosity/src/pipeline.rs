@@ -24,7 +24,8 @@ pub struct Config {
     pub mesh: MeshSettings,
     /// Form factor method (default: 2 × 2 rotated hemicubes of resolution 64 per element, no near field).
     pub form_factors: Method,
-    /// Solver (default: Jacobi).
+    /// Solver (default: Jacobi; the command line picks [`default_solver`] when none is
+    /// asked for).
     pub solver: SolverKind,
     /// Stopping rule (default: tolerance 1e-4 of emitted power; at most 10 000 sweeps,
     /// or 1000 × elements shots for progressive refinement).
@@ -62,6 +63,31 @@ impl Default for Config {
             hierarchical_threshold: None,
         }
     }
+}
+
+/// Uniform meshes of more elements than this are solved hierarchically when no solver is
+/// asked for ([`default_solver`]). Below it the uniform solve is as fast and is the
+/// reference; above it its n² matrix dominates (the Cornell box at 16 000 elements: 16 s
+/// and 0.98 GiB uniform, 3.6 s and 58 MiB hierarchical, per-object power within 0.8 %;
+/// docs/hierarchical.md, "When it wins").
+pub const HIERARCHICAL_ABOVE_ELEMENTS: usize = 10_000;
+
+/// The solver for a scene when none is asked for: [`SolverKind::Hierarchical`] where it
+/// wins — a uniform mesh (by `mesh`) of more than [`HIERARCHICAL_ABOVE_ELEMENTS`]
+/// elements, or one whose dense form factor matrix would not fit `memory_budget` (bytes)
+/// — and [`SolverKind::Jacobi`] on the stored matrix below (exact reciprocity and row
+/// sums reported, and the reference the other solvers are checked against).
+pub fn default_solver(scene: &Scene, mesh: MeshSettings, memory_budget: u64) -> Result<SolverKind> {
+    let n = match mesh {
+        MeshSettings::TargetElements(n) if n > HIERARCHICAL_ABOVE_ELEMENTS => n,
+        m => Mesh::build(scene.geometry(), m)?.len(),
+    };
+    let fits = FormFactorMatrix::bytes(n) <= memory_budget as u128;
+    Ok(if n > HIERARCHICAL_ABOVE_ELEMENTS || !fits {
+        SolverKind::Hierarchical
+    } else {
+        SolverKind::Jacobi
+    })
 }
 
 /// Phases of a solve.
@@ -203,8 +229,8 @@ pub fn solve(scene: &Scene, config: &Config, obs: &dyn Observer) -> Result<Outco
             ErrorKind::MemoryBudget,
             format!(
                 "{n} elements need a {:.3e} GiB form factor matrix, more than the memory budget \
-                 of {:.3e} GiB, and the {} solver needs it stored: use --solver progressive, \
-                 fewer elements, or a larger --memory-budget",
+                 of {:.3e} GiB, and the {} solver needs it stored: use --solver hierarchical or \
+                 progressive, fewer elements, or a larger --memory-budget",
                 FormFactorMatrix::bytes(n) as f64 / (1u64 << 30) as f64,
                 config.memory_budget as f64 / (1u64 << 30) as f64,
                 config.solver.name()

@@ -366,3 +366,32 @@ fn hierarchical_results_do_not_depend_on_the_thread_count() {
     assert_eq!(stats(&a), stats(&b));
     assert_eq!(a.solution.radiosity, b.solution.radiosity);
 }
+
+/// Issue 5: the hierarchical solver is the default where it wins — meshes above
+/// `HIERARCHICAL_ABOVE_ELEMENTS` elements, and any mesh whose dense F would not fit the
+/// memory budget — and the uniform Jacobi solver below.
+#[test]
+fn hierarchical_is_the_default_where_it_wins() {
+    use pipeline::{default_solver, HIERARCHICAL_ABOVE_ELEMENTS as N};
+    let scene = cornell_box();
+    let budget = pipeline::DEFAULT_MEMORY_BUDGET;
+    let pick = |m| default_solver(&scene, m, budget).unwrap();
+    assert_eq!(pick(MeshSettings::TargetElements(4000)), SolverKind::Jacobi);
+    assert_eq!(
+        pick(MeshSettings::TargetElements(N / 2)),
+        SolverKind::Jacobi
+    );
+    assert_eq!(
+        pick(MeshSettings::TargetElements(2 * N)),
+        SolverKind::Hierarchical
+    );
+    // By element size the count is the mesh's: 10 mm elements tile its 1.9 m² ~20 000 times.
+    assert_eq!(
+        pick(MeshSettings::MaxElementSize(0.01)),
+        SolverKind::Hierarchical
+    );
+    assert_eq!(pick(MeshSettings::MaxElementSize(0.1)), SolverKind::Jacobi);
+    // A small mesh whose matrix does not fit a tiny budget.
+    let tiny = default_solver(&scene, MeshSettings::TargetElements(1000), 1 << 20).unwrap();
+    assert_eq!(tiny, SolverKind::Hierarchical);
+}

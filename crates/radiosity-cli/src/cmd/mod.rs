@@ -128,7 +128,17 @@ pub fn solve_loaded(
     opts: &SolveOptions,
     rep: &Reporter,
 ) -> Result<Solved> {
-    let config = crate::config::solve_config(opts, desc.metres_per_unit, file)?;
+    let mut config = crate::config::solve_config(opts, desc.metres_per_unit, file)?;
+    if opts.solver.is_none() && file.solver.is_none() {
+        config.solver = pipeline::default_solver(&scene, config.mesh, config.memory_budget)?;
+        if config.solver == radiosity::solve::SolverKind::Hierarchical {
+            eprintln!(
+                "solver: hierarchical (the default for meshes above {} elements or beyond the \
+                 memory budget; --solver jacobi for the uniform one)",
+                pipeline::HIERARCHICAL_ABOVE_ELEMENTS
+            );
+        }
+    }
     let outcome = pipeline::solve(&scene, &config, rep)?;
     print_summary(&config, &outcome);
     Ok(Solved {
