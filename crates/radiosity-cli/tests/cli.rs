@@ -1281,6 +1281,7 @@ fn hierarchical_solver_and_builtin_scenes() {
     let j: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.path.join("out.json")).unwrap()).unwrap();
     assert_eq!(j["solver"]["name"], "hierarchical");
+    assert_eq!(j["form_factors"]["method"], "links");
     let h = &j["hierarchy"];
     let n = |k: &str| f(&h[k], k);
     assert!(n("leaves") >= 2000.0 && n("links") > n("leaves"), "{h}");

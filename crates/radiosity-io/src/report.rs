@@ -108,6 +108,8 @@ pub fn summary_json(
         }
     }
     let (method, method_params) = match config.form_factors {
+        // The hierarchical solver has no F: each link carries its own factor.
+        _ if o.hierarchy.is_some() => ("links", serde_json::json!({})),
         radiosity::formfactor::Method::Hemicube {
             resolution,
             points,

@@ -163,33 +163,23 @@ pub fn print_summary(config: &Config, o: &Outcome) {
         );
     }
     let st = &o.form_factor_stats;
-    eprintln!(
-        "elements: {} ({}), form factors: {}{}",
-        o.mesh.len(),
-        if o.matrix_stored {
-            format!(
-                "dense F stored, {:.1} MiB",
-                (o.mesh.len() as f64).powi(2) * 4.0 / (1u64 << 20) as f64
-            )
-        } else {
-            "F not stored: rows computed as shot".to_string()
-        },
-        config.form_factors.name(),
-        match config.form_factors {
-            radiosity::formfactor::Method::Hemicube {
-                resolution,
-                points,
-                near_field,
-            } => format!(" {points}×{points} × {resolution}², near field k = {near_field}"),
-            radiosity::formfactor::Method::RayCast { samples, seed } =>
-                format!(" {samples} rays/pair, seed {seed}"),
-        }
-    );
+    if o.hierarchy.is_some() {
+        // No hemicube or ray-casting matrix: each link carries its own factor.
+        eprintln!(
+            "elements: {} (output mesh; no F: link factors by contour/area quadrature × sampled \
+             visibility, Monte Carlo with a cluster)",
+            o.mesh.len()
+        );
+    } else {
+        print_uniform_form_factors(config, o);
+    }
     eprintln!(
         "form factors: reciprocity error {}, row sums min {:.5} max {:.5} mean {:.5} (area-weighted {:.5})",
-        st.reciprocity_error
-            .map(|r| format!("{r:.3e}"))
-            .unwrap_or_else(|| "n/a (F not stored)".into()),
+        match (st.reciprocity_error, o.hierarchy.is_some()) {
+            (Some(r), _) => format!("{r:.3e}"),
+            (None, true) => "0 by construction (one S = A_p F_pq = A_q F_qp per link)".into(),
+            (None, false) => "n/a (F not stored)".into(),
+        },
         st.row_sum_min,
         st.row_sum_max,
         st.row_sum_mean,
@@ -215,6 +205,33 @@ pub fn print_summary(config: &Config, o: &Outcome) {
 
 /// Fail early (before any long work) if an output file could not be written there.
 /// Check several output paths, and that no two of them are the same file.
+
+/// The uniform solvers' line: elements, whether F was stored, the form factor method.
+fn print_uniform_form_factors(config: &Config, o: &Outcome) {
+    eprintln!(
+        "elements: {} ({}), form factors: {}{}",
+        o.mesh.len(),
+        if o.matrix_stored {
+            format!(
+                "dense F stored, {:.1} MiB",
+                (o.mesh.len() as f64).powi(2) * 4.0 / (1u64 << 20) as f64
+            )
+        } else {
+            "F not stored: rows computed as shot".to_string()
+        },
+        config.form_factors.name(),
+        match config.form_factors {
+            radiosity::formfactor::Method::Hemicube {
+                resolution,
+                points,
+                near_field,
+            } => format!(" {points}×{points} × {resolution}², near field k = {near_field}"),
+            radiosity::formfactor::Method::RayCast { samples, seed } =>
+                format!(" {samples} rays/pair, seed {seed}"),
+        }
+    );
+}
+
 pub fn check_output_paths(paths: &[&Path]) -> Result<()> {
     for (k, p) in paths.iter().enumerate() {
         check_output_path(p)?;

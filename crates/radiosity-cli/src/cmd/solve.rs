@@ -31,7 +31,11 @@ pub fn run(args: &SolveArgs) -> Result<()> {
                 element_count: o.mesh.len() as u64,
                 radiosity: o.solution.radiosity.clone(),
                 irradiance: o.solution.irradiance.clone(),
-                method: s.config.form_factors.name().into(),
+                method: if o.hierarchy.is_some() {
+                    "links".into() // the hierarchical solver has no F
+                } else {
+                    s.config.form_factors.name().into()
+                },
                 solver: s.config.solver.name().into(),
             },
             &mut buf,
