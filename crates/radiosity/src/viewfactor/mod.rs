@@ -510,28 +510,61 @@ fn from_upper(areas: Vec<f64>, upper: &[Vec<(u32, f64, f32)>]) -> ViewFactors {
     let mut indices = vec![0u32; nnz];
     let mut values = vec![0.0f64; nnz];
     let mut errors = vec![0.0f32; nnz];
-    // Lower parts (columns < row) arrive in increasing column order as rows are visited
-    // in order; each row's own upper part goes after its lower part.
-    let mut cursor: Vec<usize> = indptr[..n].to_vec();
-    for (i, r) in upper.iter().enumerate() {
-        for &(j, s, e) in r {
-            let j = j as usize;
-            let k = cursor[j];
-            cursor[j] += 1;
-            indices[k] = i as u32;
-            values[k] = (s / areas[j]).min(1.0);
-            errors[k] = (e as f64 / areas[j]) as f32;
-        }
+    // Rows in runs of about equal entry counts, each run filled by one task (its own
+    // slices of the arrays): first its rows' lower parts (columns < row), taken from the
+    // upper parts of every earlier row in row order so that columns increase, then each
+    // row's own upper part after its lower part. Every entry is written exactly as a
+    // serial pass would write it, whatever the number of threads.
+    let runs = row_runs(&indptr, 64);
+    let mut parts = Vec::with_capacity(runs.len());
+    let (mut idx_rest, mut val_rest, mut err_rest) =
+        (&mut indices[..], &mut values[..], &mut errors[..]);
+    for &(j0, j1) in &runs {
+        let len = indptr[j1] - indptr[j0];
+        let (a, b) = std::mem::take(&mut idx_rest).split_at_mut(len);
+        let (c, d) = std::mem::take(&mut val_rest).split_at_mut(len);
+        let (e, f) = std::mem::take(&mut err_rest).split_at_mut(len);
+        idx_rest = b;
+        val_rest = d;
+        err_rest = f;
+        parts.push((j0, j1, a, c, e));
     }
-    for (i, r) in upper.iter().enumerate() {
-        let start = indptr[i + 1] - r.len();
-        debug_assert_eq!(cursor[i], start);
-        for (k, &(j, s, e)) in r.iter().enumerate() {
-            indices[start + k] = j;
-            values[start + k] = (s / areas[i]).min(1.0);
-            errors[start + k] = (e as f64 / areas[i]) as f32;
+    let fill = |(j0, j1, idx, val, err): (usize, usize, &mut [u32], &mut [f64], &mut [f32])| {
+        let base = indptr[j0];
+        let mut cursor: Vec<usize> = (j0..j1).map(|j| indptr[j] - base).collect();
+        // Only rows before j1 hold columns in [j0, j1) above their diagonal.
+        for (i, r) in upper.iter().enumerate().take(j1) {
+            let start = r.partition_point(|&(c, _, _)| (c as usize) < j0);
+            for &(c, s, e) in &r[start..] {
+                let c = c as usize;
+                if c >= j1 {
+                    break;
+                }
+                let k = cursor[c - j0];
+                cursor[c - j0] += 1;
+                idx[k] = i as u32;
+                val[k] = (s / areas[c]).min(1.0);
+                err[k] = (e as f64 / areas[c]) as f32;
+            }
         }
+        for i in j0..j1 {
+            let r = &upper[i];
+            let start = indptr[i + 1] - base - r.len();
+            debug_assert_eq!(cursor[i - j0], start);
+            for (k, &(j, s, e)) in r.iter().enumerate() {
+                idx[start + k] = j;
+                val[start + k] = (s / areas[i]).min(1.0);
+                err[start + k] = (e as f64 / areas[i]) as f32;
+            }
+        }
+    };
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        parts.into_par_iter().for_each(fill);
     }
+    #[cfg(not(feature = "parallel"))]
+    parts.into_iter().for_each(fill);
     ViewFactors {
         areas,
         indptr,
@@ -539,6 +572,27 @@ fn from_upper(areas: Vec<f64>, upper: &[Vec<(u32, f64, f32)>]) -> ViewFactors {
         values,
         errors,
     }
+}
+
+/// Consecutive runs of rows `[j0, j1)` covering all rows, about `runs` of them, with
+/// about equal numbers of entries (from the row pointers `indptr`).
+fn row_runs(indptr: &[usize], runs: usize) -> Vec<(usize, usize)> {
+    let n = indptr.len() - 1;
+    let nnz = indptr[n];
+    let per = nnz.div_ceil(runs.max(1)).max(1);
+    let mut out = Vec::new();
+    let mut j0 = 0;
+    while j0 < n {
+        // The first row end at or past the next share of entries.
+        let goal = indptr[j0] + per;
+        let mut j1 = indptr.partition_point(|&p| p < goal).clamp(j0 + 1, n);
+        if j1 <= j0 {
+            j1 = j0 + 1;
+        }
+        out.push((j0, j1));
+        j0 = j1;
+    }
+    out
 }
 
 /// Reciprocity and closure of a matrix.

@@ -342,3 +342,33 @@ fn calibrate_area_rule_error_estimates() {
         );
     }
 }
+
+/// The row runs that fill the matrix in parallel cover every row once, in order, each
+/// run non-empty, with about equal entry counts; empty rows and no entries are fine.
+#[test]
+fn row_runs_cover_every_row_once() {
+    // 200 rows of 0..7 entries, some empty.
+    let mut indptr = vec![0usize];
+    for i in 0..200 {
+        let last = *indptr.last().unwrap();
+        indptr.push(last + (i * 7919) % 8);
+    }
+    let nnz = *indptr.last().unwrap();
+    for runs in [1, 3, 64, 1000] {
+        let r = super::row_runs(&indptr, runs);
+        assert_eq!(r.first().unwrap().0, 0);
+        assert_eq!(r.last().unwrap().1, 200);
+        for w in r.windows(2) {
+            assert_eq!(w[0].1, w[1].0);
+        }
+        assert!(r.iter().all(|&(a, b)| a < b));
+        assert!(r.len() <= runs.max(1) + 1 && r.len() <= 200, "{runs}: {}", r.len());
+        // No run holds much more than its share (a share plus one row of ≤ 7).
+        let share = nnz.div_ceil(runs);
+        for &(a, b) in &r {
+            assert!(indptr[b] - indptr[a] <= share + 7, "{runs}: {a}..{b}");
+        }
+    }
+    assert_eq!(super::row_runs(&[0, 0, 0], 4), vec![(0, 2)]);
+    assert!(super::row_runs(&[0], 4).is_empty());
+}
