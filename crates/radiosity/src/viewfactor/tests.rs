@@ -362,7 +362,11 @@ fn row_runs_cover_every_row_once() {
             assert_eq!(w[0].1, w[1].0);
         }
         assert!(r.iter().all(|&(a, b)| a < b));
-        assert!(r.len() <= runs.max(1) + 1 && r.len() <= 200, "{runs}: {}", r.len());
+        assert!(
+            r.len() <= runs.max(1) + 1 && r.len() <= 200,
+            "{runs}: {}",
+            r.len()
+        );
         // No run holds much more than its share (a share plus one row of ≤ 7).
         let share = nnz.div_ceil(runs);
         for &(a, b) in &r {
