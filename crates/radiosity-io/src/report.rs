@@ -107,21 +107,20 @@ pub fn summary_json(
             *e += v;
         }
     }
-    let (method, method_params) = match config.form_factors {
+    let method = config.form_factor_name();
+    let method_params = match config.form_factors {
         // The hierarchical solver has no F: each link carries its own factor.
-        _ if o.hierarchy.is_some() => ("links", serde_json::json!({})),
+        _ if config.solver == radiosity::solve::SolverKind::Hierarchical => serde_json::json!({}),
         radiosity::formfactor::Method::Hemicube {
             resolution,
             points,
             near_field,
-        } => (
-            "hemicube",
-            serde_json::json!({ "resolution": resolution, "points_per_axis": points, "near_field_k": near_field }),
-        ),
-        radiosity::formfactor::Method::RayCast { samples, seed } => (
-            "raycast",
-            serde_json::json!({ "rays_per_pair": samples, "seed": seed }),
-        ),
+        } => {
+            serde_json::json!({ "resolution": resolution, "points_per_axis": points, "near_field_k": near_field })
+        }
+        radiosity::formfactor::Method::RayCast { samples, seed } => {
+            serde_json::json!({ "rays_per_pair": samples, "seed": seed })
+        }
     };
     serde_json::json!({
         "format": "radiosity-summary",

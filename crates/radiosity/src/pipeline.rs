@@ -65,6 +65,18 @@ impl Default for Config {
     }
 }
 
+impl Config {
+    /// How the form factors of this solve are computed, by name: the method's
+    /// (`hemicube`, `raycast`), or `links` for the hierarchical solver, which has no F
+    /// (each link carries its own factor).
+    pub fn form_factor_name(&self) -> &'static str {
+        match self.solver {
+            SolverKind::Hierarchical => "links",
+            _ => self.form_factors.name(),
+        }
+    }
+}
+
 /// Uniform meshes of more elements than this are solved hierarchically when no solver is
 /// asked for ([`default_solver`]). Below it the uniform solve is as fast and is the
 /// reference; above it its n² matrix dominates (the Cornell box at 16 000 elements: 16 s
@@ -78,8 +90,12 @@ pub const HIERARCHICAL_ABOVE_ELEMENTS: usize = 10_000;
 /// — and [`SolverKind::Jacobi`] on the stored matrix below (exact reciprocity and row
 /// sums reported, and the reference the other solvers are checked against).
 pub fn default_solver(scene: &Scene, mesh: MeshSettings, memory_budget: u64) -> Result<SolverKind> {
+    // A mesh has at least one element per face: scenes of many faces need no meshing to
+    // decide (the solve meshes them anyway).
+    let faces = scene.geometry().faces.len();
     let n = match mesh {
         MeshSettings::TargetElements(n) if n > HIERARCHICAL_ABOVE_ELEMENTS => n,
+        _ if faces > HIERARCHICAL_ABOVE_ELEMENTS => faces,
         m => Mesh::build(scene.geometry(), m)?.len(),
     };
     let fits = FormFactorMatrix::bytes(n) <= memory_budget as u128;

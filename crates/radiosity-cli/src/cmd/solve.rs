@@ -31,11 +31,7 @@ pub fn run(args: &SolveArgs) -> Result<()> {
                 element_count: o.mesh.len() as u64,
                 radiosity: o.solution.radiosity.clone(),
                 irradiance: o.solution.irradiance.clone(),
-                method: if o.hierarchy.is_some() {
-                    "links".into() // the hierarchical solver has no F
-                } else {
-                    s.config.form_factors.name().into()
-                },
+                method: s.config.form_factor_name().into(),
                 solver: s.config.solver.name().into(),
             },
             &mut buf,

@@ -585,10 +585,7 @@ fn row_runs(indptr: &[usize], runs: usize) -> Vec<(usize, usize)> {
     while j0 < n {
         // The first row end at or past the next share of entries.
         let goal = indptr[j0] + per;
-        let mut j1 = indptr.partition_point(|&p| p < goal).clamp(j0 + 1, n);
-        if j1 <= j0 {
-            j1 = j0 + 1;
-        }
+        let j1 = indptr.partition_point(|&p| p < goal).clamp(j0 + 1, n);
         out.push((j0, j1));
         j0 = j1;
     }
