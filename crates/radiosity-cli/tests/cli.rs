@@ -512,7 +512,7 @@ Ke 18.387 13.9873 6.75357
 ";
 
 #[test]
-fn corrected_cornell_box_renders_and_warns_about_block_bottoms() {
+fn corrected_cornell_box_renders_and_hides_block_bottoms() {
     let text = shipped_cornell_obj();
     let floor = line_of(&text, "f 1 2 3 4", 1);
     let short_bottom = line_of(&text, "f 8 7 6 5", 1);
@@ -543,18 +543,35 @@ fn corrected_cornell_box_renders_and_warns_about_block_bottoms() {
     run.assert_ok()
         .assert_stderr_lacks("Ka")
         .assert_stderr_lacks("error:");
-    // Each block bottom lies in the floor, back to back with it.
+    // Each block bottom lies in the floor, back to back with it: both become hidden
+    // parts (split off at the blocks' outlines, not solved), with no warning.
     for bottom in [short_bottom, tall_bottom] {
-        let w = run
-            .stderr
-            .lines()
-            .find(|l| l.starts_with(&format!("warning: cornell_box.obj:{bottom}:")))
-            .unwrap_or_else(|| panic!("no warning at line {bottom}:\n{}", run.describe()));
         assert!(
-            w.contains("back to back") && w.contains(&format!("cornell_box.obj:{floor}")),
-            "{w}"
+            !run.stderr
+                .contains(&format!("warning: cornell_box.obj:{bottom}:")),
+            "a warning at line {bottom}:\n{}",
+            run.describe()
         );
     }
+    let _ = floor;
+    let inspect = radiosity(&dir, &["inspect", "cornell_box.obj", "--units", "mm"]);
+    let hidden = inspect
+        .assert_ok()
+        .stdout
+        .lines()
+        .find(|l| l.starts_with("hidden: "))
+        .unwrap_or_else(|| panic!("no hidden area reported:\n{}", inspect.describe()))
+        .to_string();
+    // The blocks' bottoms and the floor under them (twice the footprints, 0.0276 m² each),
+    // and the ceiling above the light, which this file hangs 0.8 mm below it (130 × 105
+    // mm): no test ray finds that gap.
+    let m2: f64 = hidden["hidden: ".len()..]
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!((m2 - (4.0 * 0.02763 + 0.01365)).abs() < 0.001, "{hidden}");
     let img = decode_png(&dir.join("fixed.png"));
     assert_eq!((img.width, img.height), (64, 64));
     assert!(img.total() > 0.0);

@@ -647,15 +647,26 @@ fn cornell_box_in_four_formats_gives_the_same_solution() {
             "{}: face count",
             s.format
         );
-        assert_eq!(faces, tri_count, "{}: every triangle is a face", s.format);
+        // Every triangle is a face, some split at contacts (the blocks on the floor).
+        assert!(
+            faces > tri_count,
+            "{}: {faces} faces from {tri_count} triangles",
+            s.format
+        );
         assert_eq!(
             o.mesh.len(),
             base.outcome.mesh.len(),
             "{}: element count",
             s.format
         );
-        let (map, in_order) =
-            match_elements(&base.outcome, o, CENTROID_TOLERANCE_M + offset, s.format);
+        // Points where the floor is split along the blocks' outlines move by the vertices'
+        // offset over the sine of the angle between cut and edge: a few times the offset.
+        let (map, in_order) = match_elements(
+            &base.outcome,
+            o,
+            CENTROID_TOLERANCE_M + 20.0 * offset,
+            s.format,
+        );
         let diff = relative_l2(&base.outcome, o, &map);
         let max_abs = map
             .iter()

@@ -870,8 +870,12 @@ fn raycast_counts_only_the_part_of_an_element_in_front_of_the_receiver() {
         (wall, Rgb::splat(0.5), Rgb::ZERO),
     ]);
     let (mesh, _, f) = pipeline_matrix(&scene, MeshSettings::MaxElementSize(0.5), RAYCAST_16);
-    let on_wall = mesh.face_elements(FaceId(1));
-    for a in mesh.face_elements(FaceId(0)) {
+    // The floor is split where the wall stands on it: its faces are the pieces, the wall
+    // the last face.
+    let faces = scene.geometry().faces.len() as u32;
+    assert_eq!(faces, 3);
+    let on_wall = mesh.face_elements(FaceId(faces - 1));
+    for a in (0..faces - 1).flat_map(|f| mesh.face_elements(FaceId(f))) {
         let (p, k) = mesh.element_points(ElementId(a as u32));
         let lo = p[..k]
             .iter()

@@ -15,13 +15,26 @@ pub fn run(args: &InspectArgs) -> Result<()> {
     let s = SceneSummary::of(&desc, &scene);
     println!("objects ({}):", s.objects.len());
     println!(
-        "  {:<24} {:>8} {:>9} {:>10} {:>6} {:>12}",
-        "name", "polygons", "input tri", "triangles", "quads", "area m²"
+        "  {:<24} {:>8} {:>9} {:>10} {:>6} {:>12} {:>12}",
+        "name", "polygons", "input tri", "triangles", "quads", "area m²", "hidden m²"
     );
     for o in &s.objects {
         println!(
-            "  {:<24} {:>8} {:>9} {:>10} {:>6} {:>12.6}",
-            o.name, o.polygons, o.input_triangles, o.triangles, o.quads, o.area_m2
+            "  {:<24} {:>8} {:>9} {:>10} {:>6} {:>12.6} {:>12.6}",
+            o.name,
+            o.polygons,
+            o.input_triangles,
+            o.triangles,
+            o.quads,
+            o.area_m2,
+            o.hidden_area_m2
+        );
+    }
+    let hidden: f64 = s.objects.iter().map(|o| o.hidden_area_m2).sum();
+    if hidden > 0.0 {
+        println!(
+            "hidden: {hidden:.6} m² lie under or inside other geometry, where no light reaches \
+             (split off at the contact lines; not solved)"
         );
     }
     println!("materials ({}):", s.materials.len());

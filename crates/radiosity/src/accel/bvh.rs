@@ -566,42 +566,74 @@ impl Bvh {
     /// pairs of faces that nothing can block (the segments between two convex faces lie in
     /// the box around both).
     pub fn any_overlapping(&self, b: Aabb, skip: impl Fn(u32) -> bool) -> bool {
+        let mut any = false;
+        self.visit_overlapping(b, true, |prim| {
+            any = prim == u32::MAX || !skip(prim);
+            any
+        });
+        any
+    }
+
+    /// Calls `visit(prim)` for every triangle whose bounding box meets the closed box `b`
+    /// (touching counts), each once, in a fixed order. (The builder's depth limit keeps the
+    /// traversal stack from overflowing, so no triangle is left out.)
+    pub fn for_each_overlapping(&self, b: Aabb, mut visit: impl FnMut(u32)) {
+        self.visit_overlapping(b, false, |prim| {
+            if prim != u32::MAX {
+                visit(prim);
+            }
+            false
+        });
+    }
+
+    /// The box query behind [`Bvh::any_overlapping`] (`open`: boxes must overlap with
+    /// positive volume) and [`Bvh::for_each_overlapping`] (closed boxes); stops when
+    /// `visit` returns true, or conservatively (`visit(u32::MAX)`) past the depth limit.
+    fn visit_overlapping(&self, b: Aabb, open: bool, mut visit: impl FnMut(u32) -> bool) {
         if self.nodes.is_empty() || self.tris.is_empty() {
-            return false;
+            return;
         }
-        let open = |lo: Vec3, hi: Vec3| {
-            lo.x < b.max.x
-                && hi.x > b.min.x
-                && lo.y < b.max.y
-                && hi.y > b.min.y
-                && lo.z < b.max.z
-                && hi.z > b.min.z
+        let meets = |lo: Vec3, hi: Vec3| {
+            if open {
+                lo.x < b.max.x
+                    && hi.x > b.min.x
+                    && lo.y < b.max.y
+                    && hi.y > b.min.y
+                    && lo.z < b.max.z
+                    && hi.z > b.min.z
+            } else {
+                lo.x <= b.max.x
+                    && hi.x >= b.min.x
+                    && lo.y <= b.max.y
+                    && hi.y >= b.min.y
+                    && lo.z <= b.max.z
+                    && hi.z >= b.min.z
+            }
         };
         let mut stack = [0u32; MAX_DEPTH + 1];
         let mut sp = 1;
         while sp > 0 {
             sp -= 1;
             let node = &self.nodes[stack[sp] as usize];
-            if !open(node.bounds.min, node.bounds.max) {
+            if !meets(node.bounds.min, node.bounds.max) {
                 continue;
             }
             if node.count > 0 {
                 let first = node.offset as usize;
                 for tri in &self.tris[first..first + node.count as usize] {
                     let (p1, p2) = (tri.a + tri.e1, tri.a + tri.e2);
-                    if open(tri.a.min(p1).min(p2), tri.a.max(p1).max(p2)) && !skip(tri.prim) {
-                        return true;
+                    if meets(tri.a.min(p1).min(p2), tri.a.max(p1).max(p2)) && visit(tri.prim) {
+                        return;
                     }
                 }
             } else if sp + 2 <= stack.len() {
                 stack[sp] = node.offset;
                 stack[sp + 1] = node.offset + 1;
                 sp += 2;
-            } else {
-                return true; // deeper than the builder makes: be conservative
+            } else if visit(u32::MAX) {
+                return; // deeper than the builder makes: be conservative
             }
         }
-        false
     }
 
     /// Whether anything is hit with `t` in the open interval `(t_min, t_max)`; stops at the

@@ -445,7 +445,8 @@ impl Hemicube<'_> {
                 continue;
             }
             let p0 = self.geometry.positions[face.indices()[0] as usize];
-            let front = face.normal.dot(c - p0) > 0.0;
+            // A hidden face has no elements: what reaches it is absorbed, as by a back.
+            let front = face.normal.dot(c - p0) > 0.0 && !face.hidden;
             let (origin, au, av) = self.mesh.face_frame(FaceId(fi as u32));
             let au_f = Vec3::new(au.dot(u), au.dot(v), au.dot(nrm));
             let av_f = Vec3::new(av.dot(u), av.dot(v), av.dot(nrm));

@@ -115,8 +115,9 @@ impl UnionFind {
     }
 }
 
-/// Edge classes: per face, the class id of each of its edges, and per class the longest
-/// edge length (m). A class's segment count is `ceil(longest / h)`.
+/// Edge classes: per face, the class id of each of its edges, and per class the length
+/// (m) it needs: the longest of its quads' edges, or for a triangle its area measure (see
+/// [`edge_classes`]). A class's segment count is `ceil(length / h)`.
 struct EdgeClasses {
     face_edge_class: Vec<[u32; 4]>,
     class_length: Vec<f64>,
@@ -130,13 +131,35 @@ fn edge_classes(geo: &Geometry) -> EdgeClasses {
         let idx = face.indices();
         let n = idx.len();
         let mut ids = [0u32; 4];
+        if face.hidden {
+            face_edges.push(ids); // no elements: its edges tie nothing
+            continue;
+        }
+        // A quad's edge needs ceil(length / h) segments. A triangle's n × n grid needs n
+        // from its area, not its longest edge: sqrt(2 A) / h gives elements of the area
+        // of half an h × h square, as a quad's grid split in two would have (two
+        // triangles that make a square then mesh at the density of that square as a
+        // quad), and at least half its longest edge over h.
+        let tri_need = if face.is_triangle() {
+            let p: Vec<Vec3> = idx.iter().map(|&v| geo.positions[v as usize]).collect();
+            let longest = (0..3)
+                .map(|k| p[k].distance(p[(k + 1) % 3]))
+                .fold(0.0, f64::max);
+            Some((2.0 * face.area).sqrt().max(0.5 * longest))
+        } else {
+            None
+        };
         for k in 0..n {
             let (a, b) = (idx[k], idx[(k + 1) % n]);
             let key = (face.surface.0, a.min(b), a.max(b));
             let next = key_ids.len() as u32;
             let id = *key_ids.entry(key).or_insert(next);
+            let need = tri_need
+                .unwrap_or_else(|| geo.positions[a as usize].distance(geo.positions[b as usize]));
             if id as usize == lengths.len() {
-                lengths.push(geo.positions[a as usize].distance(geo.positions[b as usize]));
+                lengths.push(need);
+            } else {
+                lengths[id as usize] = lengths[id as usize].max(need);
             }
             ids[k] = id;
         }
@@ -144,6 +167,9 @@ fn edge_classes(geo: &Geometry) -> EdgeClasses {
     }
     let mut uf = UnionFind((0..lengths.len() as u32).collect());
     for (face, ids) in geo.faces.iter().zip(&face_edges) {
+        if face.hidden {
+            continue;
+        }
         if face.is_triangle() {
             uf.union(ids[0], ids[1]);
             uf.union(ids[0], ids[2]);
@@ -167,7 +193,7 @@ fn edge_classes(geo: &Geometry) -> EdgeClasses {
     }
     let face_edge_class = face_edges
         .iter()
-        .map(|ids| ids.map(|e| edge_class[e as usize]))
+        .map(|ids| ids.map(|e| edge_class.get(e as usize).copied().unwrap_or(0)))
         .collect();
     EdgeClasses {
         face_edge_class,
@@ -184,6 +210,9 @@ fn count_elements(geo: &Geometry, ec: &EdgeClasses, h: f64) -> usize {
         .iter()
         .zip(&ec.face_edge_class)
         .map(|(f, c)| {
+            if f.hidden {
+                return 0;
+            }
             let nu = segments(ec.class_length[c[0] as usize], h) as usize;
             if f.is_triangle() {
                 nu * nu
@@ -204,6 +233,12 @@ impl Mesh {
     /// Errors: a non-positive or non-finite size, a target of zero elements, or a mesh of
     /// more than 2³¹ elements.
     pub fn build(geo: &Geometry, settings: MeshSettings) -> Result<Mesh> {
+        if !geo.faces.is_empty() && geo.faces.iter().all(|f| f.hidden) {
+            return Err(Error::new(
+                ErrorKind::InvalidScene,
+                "every face is hidden (under or inside other geometry): nothing to mesh",
+            ));
+        }
         let ec = edge_classes(geo);
         let h = match settings {
             MeshSettings::MaxElementSize(h) => {
@@ -279,6 +314,25 @@ impl Mesh {
             let idx = face.indices();
             let n = idx.len();
             let p: Vec<Vec3> = idx.iter().map(|&v| geo.positions[v as usize]).collect();
+            if face.hidden {
+                // No elements; the frame is kept so that the face's coordinates exist.
+                let (axis_u, axis_v) = basis(face.normal);
+                m.face_grids.push(FaceGrid {
+                    affine: true,
+                    first_element: m.element_area.len() as u32,
+                    nu: 0,
+                    nv: 0,
+                    vertices: Vec::new(),
+                    triangle: face.is_triangle(),
+                    origin: p[0],
+                    axis_u,
+                    axis_v,
+                    e: [1.0, 0.0],
+                    f: [0.0, 1.0],
+                    g: [0.0, 0.0],
+                });
+                continue;
+            }
             let classes = ec.face_edge_class[fi];
             let nu = segments(ec.class_length[classes[0] as usize], h);
             let nv = if face.is_triangle() {
@@ -508,6 +562,12 @@ impl Mesh {
                 (x, wu * wv * du.cross(dv).length() / self.element_area[e])
             }
         }
+    }
+
+    /// Whether face `f` has elements (hidden faces have none; [`Mesh::element_at`] and
+    /// [`Mesh::locate`] need a face that has).
+    pub fn has_elements(&self, f: FaceId) -> bool {
+        self.face_grids[f.index()].nu > 0
     }
 
     /// The range of element ids that subdivide a face.

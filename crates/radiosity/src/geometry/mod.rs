@@ -61,6 +61,9 @@ pub struct Face {
     pub normal: Vec3,
     /// Area, m².
     pub area: f64,
+    /// No light can reach the front of this face (it lies under or inside other geometry;
+    /// see [`crate::scene::Scene::build`]): it blocks rays but gets no elements.
+    pub hidden: bool,
 }
 
 impl Face {

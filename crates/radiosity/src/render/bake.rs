@@ -123,15 +123,13 @@ pub fn bake(
     };
     let surface_of = |e: usize| geometry.faces[mesh.element_face[e].index()].surface.0;
 
-    // Which surface each vertex belongs to, and how many elements use each edge: an edge
-    // of one element only is on the boundary of its surface.
+    // How many elements use each edge: an edge of one element only is on the boundary of
+    // its surface.
     let nv = mesh.vertices.len();
-    let mut vertex_surface = vec![u32::MAX; nv];
     let mut edge_uses: HashMap<(u32, u32), u32> = HashMap::new();
     for e in 0..mesh.len() {
         let c = corners(e);
         for (k, &v) in c.iter().enumerate() {
-            vertex_surface[v as usize] = surface_of(e);
             let w = c[(k + 1) % c.len()];
             *edge_uses.entry((v.min(w), v.max(w))).or_insert(0) += 1;
         }
@@ -245,27 +243,17 @@ pub fn bake(
             }
             for ins in inserts_on(a, b) {
                 has_inserts[i] = true;
-                // A vertex of this surface already there is used as it is (an input
-                // T-junction inside a surface); otherwise a new vertex of this surface at
-                // that point, with this edge's interpolated value.
-                let own = ins
-                    .vertices
-                    .iter()
-                    .copied()
-                    .filter(|&v| vertex_surface[v as usize] == s)
-                    .min();
-                let id = match own {
-                    Some(v) => v,
-                    None => {
-                        let rep = ins.vertices.iter().copied().min().unwrap_or(a);
-                        *inserted.entry((s, rep)).or_insert_with(|| {
-                            positions.push(mesh.vertices[rep as usize]);
-                            let (ba, bb) = (vertex_b[a as usize], vertex_b[b as usize]);
-                            radiosity.push(ba * (1.0 - ins.u) + bb * ins.u);
-                            (positions.len() - 1) as u32
-                        })
-                    }
-                };
+                // A new vertex at that point, with this edge's interpolated value: what
+                // rendering shows on this side (also where the vertex found belongs to the
+                // same surface, as where pieces of a face split at contacts meet in a
+                // T-junction: interpolation does not cross such an edge either).
+                let rep = ins.vertices.iter().copied().min().unwrap_or(a);
+                let id = *inserted.entry((s, rep)).or_insert_with(|| {
+                    positions.push(mesh.vertices[rep as usize]);
+                    let (ba, bb) = (vertex_b[a as usize], vertex_b[b as usize]);
+                    radiosity.push(ba * (1.0 - ins.u) + bb * ins.u);
+                    (positions.len() - 1) as u32
+                });
                 ring.push(id);
             }
         }
@@ -448,11 +436,12 @@ mod tests {
             surface: SurfaceId(surface),
             normal: n.normalize(),
             area: crate::geometry::polygon::area(&p),
+            hidden: false,
         }
     }
 
-    /// A 1 m floor square (2×2 elements at 0.5 m) and, on its edge y = z = 0, a 3 m tall
-    /// triangle (7 segments a side): the common edge has vertices at x = k/2 on one side
+    /// A 1 m floor square (2×2 elements at 0.5 m) and, on its edge y = z = 0, a
+    /// triangle 6 m tall (7 segments a side): the common edge has vertices at x = k/2 on one side
     /// and k/7 on the other.
     fn floor_and_wall() -> Geometry {
         let mut geo = Geometry {
@@ -463,7 +452,7 @@ mod tests {
                 Vec3::new(0.0, 1.0, 0.0),
                 Vec3::new(0.0, 0.0, 0.0),
                 Vec3::new(1.0, 0.0, 0.0),
-                Vec3::new(0.5, 0.0, 3.0),
+                Vec3::new(0.5, 0.0, 6.0),
             ],
             ..Geometry::default()
         };

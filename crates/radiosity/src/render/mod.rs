@@ -190,7 +190,7 @@ where
         }
         let p0 = geometry.positions[face.indices()[0] as usize];
         let front = face.normal.dot(camera.eye - p0) > 0.0;
-        let (tag, bias) = if front {
+        let (tag, bias) = if front && !face.hidden {
             (fi as u32, 1.0)
         } else {
             (fi as u32 | BACK, 1.0 - 1e-7)

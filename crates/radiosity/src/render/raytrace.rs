@@ -199,7 +199,7 @@ impl<'a> Tracer<'a> {
         let mut emitters = Vec::new();
         for (f, face) in g.faces.iter().enumerate() {
             let e = scene.face_emission(FaceId(f as u32));
-            if !e.is_zero() {
+            if !e.is_zero() && !face.hidden {
                 emitters.push(Emitter {
                     face: f as u32,
                     points: face
@@ -322,12 +322,16 @@ impl<'a> Tracer<'a> {
     /// front the ray sees (a two-sided face's twin when it sees the back), [`BACK`] or
     /// [`NONE`].
     fn hit(&self, ray: &Ray, skip_face: u32) -> (u32, Vec3) {
-        match self.hit_any(ray, skip_face) {
+        let (key, p) = match self.hit_any(ray, skip_face) {
             None => (NONE, Vec3::ZERO),
             Some((f, p, true)) => (f, p),
             Some((f, p, false)) if self.twin[f as usize] != NONE => (self.twin[f as usize], p),
             Some((_, p, false)) => (BACK, p),
+        };
+        if key < BACK && self.scene.geometry().faces[key as usize].hidden {
+            return (BACK, p); // no light reaches it
         }
+        (key, p)
     }
 
     /// Radiance arriving along `ray` (W/(m² sr)), following mirrors and glass up to
@@ -342,6 +346,9 @@ impl<'a> Tracer<'a> {
         } else {
             (f, front)
         };
+        if self.scene.geometry().faces[face as usize].hidden {
+            return Rgb::ZERO; // no light reaches it
+        }
         let spec = self.scene.face_specular(FaceId(face));
         let mut out = Rgb::ZERO;
         if front && !matches!(spec, Specular::Dielectric { .. }) {

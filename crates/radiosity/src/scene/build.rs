@@ -11,6 +11,7 @@ use std::collections::HashMap;
 /// Relative tolerance (of a face's size) within which a polygon counts as planar.
 const PLANARITY_TOLERANCE: f64 = 1e-5;
 
+#[derive(Clone)]
 struct Pending {
     points: Vec<u32>,
     material: u32,
@@ -18,9 +19,16 @@ struct Pending {
     input_face: u32,
     normal: Vec3,
     area: f64,
+    /// Lies under a back-to-back face in its plane ([`conform`]).
+    covered: bool,
+    /// Something touches its input face: the hidden test applies.
+    touched: bool,
 }
 
-pub(super) fn build(desc: &SceneDesc, require_emitter: bool) -> Result<Scene> {
+/// Builds a scene; `solve_ready` asks for an emitter and splits faces at contacts
+/// ([`super::conform`]), which geometry-only work (view factors per input face) skips.
+pub(super) fn build(desc: &SceneDesc, solve_ready: bool) -> Result<Scene> {
+    let require_emitter = solve_ready;
     let scale = desc.metres_per_unit;
     if !(scale.is_finite() && scale > 0.0) {
         return Err(Error::new(
@@ -134,6 +142,8 @@ pub(super) fn build(desc: &SceneDesc, require_emitter: bool) -> Result<Scene> {
                     input_face: this_face,
                     normal,
                     area,
+                    covered: false,
+                    touched: false,
                 });
                 continue;
             }
@@ -167,6 +177,8 @@ pub(super) fn build(desc: &SceneDesc, require_emitter: bool) -> Result<Scene> {
                     input_face: this_face,
                     normal: nv / nv.length(),
                     area: a,
+                    covered: false,
+                    touched: false,
                 });
             }
         }
@@ -194,7 +206,16 @@ pub(super) fn build(desc: &SceneDesc, require_emitter: bool) -> Result<Scene> {
         ));
     }
 
-    check_overlaps(&positions, &pending, &face_sources, &mut warnings)?;
+    // Back-to-back overlaps are warned about only where faces are not split at contacts
+    // (there, the covered part becomes hidden).
+    let mut overlap_warnings = Vec::new();
+    check_overlaps(&positions, &pending, &face_sources, &mut overlap_warnings)?;
+    if !solve_ready {
+        warnings.extend(overlap_warnings);
+    }
+    if solve_ready {
+        pending = split_at_contacts(&mut positions, pending, &face_sources, &mut warnings);
+    }
 
     // Two-sided materials: each side is its own face, the back with reversed winding.
     let mut all: Vec<(Pending, bool)> = Vec::with_capacity(pending.len());
@@ -202,17 +223,38 @@ pub(super) fn build(desc: &SceneDesc, require_emitter: bool) -> Result<Scene> {
         let two = desc.materials[p.material as usize].two_sided;
         let back = two.then(|| Pending {
             points: p.points.iter().rev().copied().collect(),
-            material: p.material,
-            object: p.object,
-            input_face: p.input_face,
             normal: -p.normal,
-            area: p.area,
+            ..p.clone()
         });
         all.push((p, false));
         if let Some(b) = back {
             all.push((b, true));
         }
     }
+    let hidden = if solve_ready {
+        let tests: Vec<super::conform::TestFace> = all
+            .iter()
+            .enumerate()
+            .map(|(i, (p, back))| {
+                let two = desc.materials[p.material as usize].two_sided;
+                super::conform::TestFace {
+                    points: &p.points,
+                    normal: p.normal,
+                    emits: desc.materials[p.material as usize].emission.max_channel() > 0.0,
+                    test: p.touched,
+                    covered: p.covered,
+                    twin: match (two, back) {
+                        (false, _) => None,
+                        (true, false) => Some(i as u32 + 1),
+                        (true, true) => Some(i as u32 - 1),
+                    },
+                }
+            })
+            .collect();
+        super::conform::hidden(&positions, &tests)
+    } else {
+        vec![false; all.len()]
+    };
 
     let surfaces = group_surfaces(&positions, &all);
     let mut faces = Vec::with_capacity(all.len());
@@ -229,6 +271,7 @@ pub(super) fn build(desc: &SceneDesc, require_emitter: bool) -> Result<Scene> {
             surface: surfaces.0[i],
             normal: p.normal,
             area: p.area,
+            hidden: hidden[i],
         });
         face_material.push(MaterialId(p.material));
         face_object.push(p.object);
@@ -276,6 +319,97 @@ pub(super) fn build(desc: &SceneDesc, require_emitter: bool) -> Result<Scene> {
         cameras,
         warnings,
     })
+}
+
+/// Split every face at its contacts ([`super::conform`]): each face becomes its pieces,
+/// with the warnings of what was found (faces of one object crossing each other; splits
+/// refused as slivers).
+fn split_at_contacts(
+    positions: &mut Vec<Vec3>,
+    pending: Vec<Pending>,
+    sources: &[SourceLoc],
+    warnings: &mut Vec<Warning>,
+) -> Vec<Pending> {
+    let inputs: Vec<super::conform::InFace> = pending
+        .iter()
+        .map(|p| super::conform::InFace {
+            points: &p.points,
+            normal: p.normal,
+        })
+        .collect();
+    let split = super::conform::split(positions, &inputs);
+    drop(inputs);
+    let mut crossings = 0usize;
+    for (i, c) in split.crossed_by.iter().enumerate() {
+        let Some(g) = c else { continue };
+        let (f, g) = (&pending[i], &pending[*g as usize]);
+        if f.object != g.object {
+            continue; // objects passing through each other: a contact, split along it
+        }
+        if crossings < 20 {
+            warnings.push(Warning {
+                message: format!(
+                    "this face passes through the face at {} of the same object (a                      self-intersecting mesh): both are split along the intersection",
+                    sources[g.input_face as usize]
+                ),
+                location: Some(sources[f.input_face as usize].clone()),
+            });
+        }
+        crossings += 1;
+    }
+    if crossings > 20 {
+        warnings.push(Warning {
+            message: format!("{} more self-intersecting faces", crossings - 20),
+            location: None,
+        });
+    }
+    let slivers: u32 = split.slivers.iter().sum();
+    if let Some(first) = split.slivers.iter().position(|&k| k > 0) {
+        warnings.push(Warning {
+            message: format!(
+                "{slivers} contact line(s) lie nearer than {} × a face's diameter to one of \
+                 its edges and were not split along, the first on this face (the sliver \
+                 between would be negligible)",
+                super::conform::SLIVER_RATIO
+            ),
+            location: Some(sources[pending[first].input_face as usize].clone()),
+        });
+    }
+    let mut out = Vec::with_capacity(pending.len());
+    for ((p, pieces), touched) in pending.into_iter().zip(split.pieces).zip(split.touched) {
+        if pieces.len() == 1 && pieces[0].points == p.points {
+            out.push(Pending {
+                covered: pieces[0].covered,
+                touched,
+                ..p
+            });
+            continue;
+        }
+        let size = p
+            .points
+            .iter()
+            .map(|&v| positions[v as usize].distance(positions[p.points[0] as usize]))
+            .fold(0.0, f64::max);
+        for piece in pieces {
+            let pts: Vec<Vec3> = piece
+                .points
+                .iter()
+                .map(|&v| positions[v as usize])
+                .collect();
+            let area = polygon::area(&pts);
+            if !(area > 1e-12 * size * size) {
+                continue;
+            }
+            out.push(Pending {
+                points: piece.points,
+                area,
+                covered: piece.covered,
+                touched,
+                ..p.clone()
+            });
+        }
+    }
+    out
 }
 
 fn check_material(m: &super::desc::MaterialDesc) -> Result<()> {

@@ -2,6 +2,7 @@
 //! [`Scene`] ([`Scene::build`]), and presets ([`presets::cornell_box`]).
 
 mod build;
+pub mod conform;
 pub mod desc;
 pub mod generated;
 pub mod presets;
@@ -96,11 +97,17 @@ impl Scene {
     /// two faces overlap in one plane facing the same way, and the cameras. Non-planar
     /// polygons are split into triangles (with a warning); other polygons of more than 4
     /// vertices, or non-convex quads, are triangulated.
+    ///
+    /// Faces are then split at contacts (where other geometry touches them or passes
+    /// through them), and pieces that no light can reach are marked
+    /// [hidden](crate::geometry::Face::hidden): see [`conform`] for the rules, the gap
+    /// and how it scales.
     pub fn build(desc: &SceneDesc) -> Result<Scene> {
         build::build(desc, true)
     }
-    /// [`Scene::build`] without the emitter rule: for geometry-only work such as view
-    /// factors, where nothing needs to emit.
+    /// [`Scene::build`] without the emitter rule and without splitting at contacts: for
+    /// geometry-only work such as view factors, where nothing needs to emit and rows are
+    /// the input faces.
     pub fn build_geometry(desc: &SceneDesc) -> Result<Scene> {
         build::build(desc, false)
     }
@@ -144,12 +151,40 @@ impl Scene {
     pub fn bounds(&self) -> Aabb {
         self.bounds
     }
-    /// Emitted power of the scene, W per channel: Σ over faces of π L_e × area.
+    /// Emitted power of the scene, W per channel: Σ over faces of π L_e × area (hidden
+    /// faces, which no light leaves, left out).
     pub fn emitted_power(&self) -> Rgb {
         let mut p = Rgb::ZERO;
         for (i, f) in self.geometry.faces.iter().enumerate() {
-            p += self.face_emission(FaceId(i as u32)) * f.area;
+            if !f.hidden {
+                p += self.face_emission(FaceId(i as u32)) * f.area;
+            }
         }
         p
+    }
+    /// Area of the hidden faces per object (m²), objects by name in input order, only
+    /// those with a hidden part.
+    pub fn hidden_area_by_object(&self) -> Vec<(String, f64)> {
+        let mut area = vec![0.0; self.objects.len()];
+        for (i, f) in self.geometry.faces.iter().enumerate() {
+            if f.hidden {
+                area[self.face_object[i] as usize] += f.area;
+            }
+        }
+        self.objects
+            .iter()
+            .zip(area)
+            .filter(|(_, a)| *a > 0.0)
+            .map(|(n, a)| (n.clone(), a))
+            .collect()
+    }
+    /// Total area of the hidden faces, m².
+    pub fn hidden_area(&self) -> f64 {
+        self.geometry
+            .faces
+            .iter()
+            .filter(|f| f.hidden)
+            .map(|f| f.area)
+            .sum()
     }
 }

@@ -308,26 +308,33 @@ mod tests {
     #[test]
     fn cornell_box_builds_with_the_light_cut_out_of_the_ceiling() {
         let s = cornell_box();
-        // 1 floor + 8 ceiling + 1 light + back + green + 2 red triangles + 10 block faces.
-        assert_eq!(s.geometry().faces.len(), 24);
+        // 1 floor + 8 ceiling + 1 light + back + green + 2 red triangles + 10 block faces
+        // as given; the floor is then split where the blocks stand on it.
+        let n = s.geometry().faces.len() as u32;
+        let floor = (0..n)
+            .filter(|&f| s.face_object_name(FaceId(f)) == "floor")
+            .count() as u32;
+        assert!(floor > 1);
+        assert_eq!(n - floor, 23);
         let light = s
             .materials()
             .iter()
             .position(|m| m.name == "light")
             .unwrap();
-        let light_area: f64 = (0..24)
+        let light_area: f64 = (0..n)
             .filter(|&f| s.face_material(FaceId(f)).index() == light)
             .map(|f| s.geometry().faces[f as usize].area)
             .sum();
         assert!((light_area - 0.130 * 0.105).abs() < 1e-12);
-        let ceiling: f64 = (0..24)
+        let ceiling: f64 = (0..n)
             .filter(|&f| s.face_object_name(FaceId(f)) == "ceiling")
             .map(|f| s.geometry().faces[f as usize].area)
             .sum();
         assert!((ceiling + light_area - 0.556 * 0.5592).abs() < 1e-12);
-        // Ceiling is one surface of 8 quads (shared edges); the red wall one of 2 triangles.
+        // Ceiling is one surface of 8 quads (shared edges); the red wall one of 2
+        // triangles; the floor's pieces one surface.
         let surf = |name: &str| {
-            let mut v: Vec<u32> = (0..24)
+            let mut v: Vec<u32> = (0..n)
                 .filter(|&f| s.face_object_name(FaceId(f)) == name)
                 .map(|f| s.geometry().faces[f as usize].surface.0)
                 .collect();
@@ -336,6 +343,7 @@ mod tests {
         };
         assert_eq!(surf("ceiling"), 1);
         assert_eq!(surf("red_wall"), 1);
+        assert_eq!(surf("floor"), 1);
         let p = s.emitted_power();
         assert!((p.0[0] - std::f64::consts::PI * 18.387 * light_area).abs() < 1e-9);
         assert!(s

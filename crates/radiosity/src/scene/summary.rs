@@ -17,8 +17,10 @@ pub struct ObjectSummary {
     pub triangles: usize,
     /// Faces after validation: convex planar quads.
     pub quads: usize,
-    /// Surface area, m² (both sides counted for two-sided faces).
+    /// Surface area that light can reach, m² (both sides counted for two-sided faces).
     pub area_m2: f64,
+    /// Area of its faces' hidden parts (under or inside other geometry: not solved), m².
+    pub hidden_area_m2: f64,
 }
 
 /// One material's use and emission.
@@ -32,9 +34,9 @@ pub struct MaterialSummary {
     pub emission: [f64; 3],
     /// Two-sided.
     pub two_sided: bool,
-    /// Faces using it (after validation).
+    /// Faces using it (after validation; hidden ones left out).
     pub faces: usize,
-    /// Area using it, m².
+    /// Area using it that light can reach, m².
     pub area_m2: f64,
     /// Emitted power, W per channel (π L A).
     pub power_w: [f64; 3],
@@ -73,6 +75,7 @@ impl SceneSummary {
                 triangles: 0,
                 quads: 0,
                 area_m2: 0.0,
+                hidden_area_m2: 0.0,
             })
             .collect();
         let mut materials: Vec<MaterialSummary> = scene
@@ -96,6 +99,10 @@ impl SceneSummary {
                 o.triangles += 1;
             } else {
                 o.quads += 1;
+            }
+            if f.hidden {
+                o.hidden_area_m2 += f.area;
+                continue;
             }
             o.area_m2 += f.area;
             let m = &mut materials[scene.face_material(id).index()];
@@ -136,6 +143,10 @@ mod tests {
         assert_eq!((red.polygons, red.triangles, red.quads), (1, 2, 0));
         let ceiling = sum.objects.iter().find(|o| o.name == "ceiling").unwrap();
         assert_eq!(ceiling.quads, 8);
+        // The floor is split where the blocks stand on it; what lies under them is hidden.
+        let floor = sum.objects.iter().find(|o| o.name == "floor").unwrap();
+        assert!(floor.quads + floor.triangles > 1);
+        assert!(floor.hidden_area_m2 > 0.05 && floor.hidden_area_m2 < 0.06);
         let light = sum.materials.iter().find(|m| m.name == "light").unwrap();
         assert_eq!(light.faces, 1);
         let expect = std::f64::consts::PI * 18.387 * 0.130 * 0.105;

@@ -214,9 +214,13 @@ pub struct Hierarchical<'a> {
     members: Vec<u32>,
     member_cdf: Vec<f64>,
     root: u32,
-    /// Reflectance and emitted exitance (W/m²) per face.
+    /// Reflectance and emitted exitance (W/m²) per face of the scene.
     face_rho: Vec<Rgb>,
     face_e: Vec<Rgb>,
+    /// Faces with elements (hidden faces have none): nodes `0..n_faces` are their roots.
+    n_faces: usize,
+    /// Per face of the scene: its root node, or `NONE` for a hidden face.
+    node_of_face: Vec<u32>,
     links: Vec<Link>,
     /// Radiosity per node (leaves: E + ρ H; above: area average), W/m².
     b: Vec<Rgb>,
@@ -282,27 +286,33 @@ impl<'a> Hierarchical<'a> {
             ));
         }
         let g = scene.geometry();
-        let n = g.faces.len();
+        let all = g.faces.len();
+        let active: Vec<u32> = (0..all as u32)
+            .filter(|&f| !g.faces[f as usize].hidden)
+            .collect();
+        let mut node_of_face = vec![NONE; all];
+        for (i, &f) in active.iter().enumerate() {
+            node_of_face[f as usize] = i as u32;
+        }
+        let n = active.len();
         if n == 0 {
             return Err(Error::new(
                 ErrorKind::InvalidConfig,
                 "the hierarchical solver needs at least one face",
             ));
         }
-        let face_rho: Vec<Rgb> = (0..n)
+        let face_rho: Vec<Rgb> = (0..all)
             .map(|f| scene.face_reflectance(FaceId(f as u32)))
             .collect();
-        let face_e: Vec<Rgb> = (0..n)
+        let face_e: Vec<Rgb> = (0..all)
             .map(|f| scene.face_emission(FaceId(f as u32)))
             .collect();
         let mut nodes = Vec::with_capacity(4 * n);
-        for (f, rho) in face_rho.iter().enumerate() {
-            let (p, k) = g.face_points(FaceId(f as u32));
-            nodes.push(node(&p[..k], f as u32, rho.max_channel()));
-        }
         let mut emitted = Rgb::ZERO;
-        for (e, face) in face_e.iter().zip(&g.faces) {
-            emitted += *e * face.area;
+        for &f in &active {
+            let (p, k) = g.face_points(FaceId(f));
+            nodes.push(node(&p[..k], f, face_rho[f as usize].max_channel()));
+            emitted += face_e[f as usize] * g.faces[f as usize].area;
         }
         let mut hr = Hierarchical {
             config,
@@ -319,6 +329,8 @@ impl<'a> Hierarchical<'a> {
             root: 0,
             face_rho,
             face_e,
+            n_faces: n,
+            node_of_face,
             links: Vec::new(),
             m: Vec::new(),
             g: Vec::new(),
@@ -985,7 +997,7 @@ impl<'a> Hierarchical<'a> {
         let mut total = vec![Rgb::ZERO; self.nodes.len()];
         let mut g_total = vec![NO_BINS; self.clusters.len()];
         // Clusters top-down: a cluster's node comes after its children's, so in reverse.
-        let faces = self.face_e.len();
+        let faces = self.n_faces;
         for i in (faces..self.nodes.len()).rev() {
             let nd = &self.nodes[i];
             if nd.cluster == NONE {
@@ -1030,7 +1042,7 @@ impl<'a> Hierarchical<'a> {
     /// Radiosity up from the leaves (`B = E + ρ H` there, area averages above) and the
     /// clusters' bins.
     fn pull(&mut self) {
-        let faces = self.face_e.len();
+        let faces = self.n_faces;
         for f in 0..faces as u32 {
             self.pull_element(f);
         }
@@ -1134,7 +1146,10 @@ impl<'a> Hierarchical<'a> {
     /// The leaf containing a point of face `f` (m): its radiosity and irradiance (W/m²)
     /// and its row sum (`rs` from [`Hierarchical::row_sums`]).
     pub fn at(&self, f: FaceId, x: Vec3, rs: &[f64]) -> (Rgb, Rgb, f64) {
-        let mut i = f.0;
+        let mut i = self.node_of_face[f.index()];
+        if i == NONE {
+            return (Rgb::ZERO, Rgb::ZERO, 0.0); // a hidden face: no light reaches it
+        }
         loop {
             let nd = &self.nodes[i as usize];
             if nd.count == 0 {

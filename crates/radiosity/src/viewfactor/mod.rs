@@ -428,6 +428,7 @@ pub fn subdivide(
             surface,
             normal: mesh.element_normal[e],
             area: mesh.element_area[e],
+            hidden: false,
         });
     }
     Ok((

@@ -103,7 +103,9 @@ fn grouping_the_walls_of_a_subdivided_box_gives_the_unit_cube() {
 
 #[test]
 fn cornell_light_to_floor_with_and_without_the_blocks() {
-    let scene = crate::scene::cornell_box();
+    // View factors are between the input faces: the scene as given, not split at contacts.
+    let scene =
+        crate::scene::Scene::build_geometry(&crate::scene::presets::cornell_box_desc()).unwrap();
     let g = scene.geometry();
     let face = |name: &str| {
         (0..g.faces.len())

@@ -1,6 +1,6 @@
 use super::*;
 use crate::error::SourceLoc;
-use crate::geometry::MeshSettings;
+use crate::geometry::{FaceId, MeshSettings};
 use crate::math::PI;
 use crate::scene::{FaceDesc, MaterialDesc, ObjectDesc, SceneDesc};
 
@@ -378,14 +378,19 @@ fn cornell_floor_grid_carries_the_floors_incident_power() {
     )
     .unwrap();
     assert!(on.irradiance_w_m2.iter().all(|e| e.is_finite()));
-    // Mean floor irradiance from the solution: Σ A_i H_i / Σ A_i over the floor.
-    let (mut power, mut area) = (Rgb::ZERO, 0.0);
+    // Mean floor irradiance from the solution: Σ A_i H_i over the floor's elements, over
+    // the whole floor's area (the grid also covers its hidden parts under the blocks,
+    // where no light arrives).
+    let mut power = Rgb::ZERO;
     for e in 0..mesh.len() {
         if scene.face_object_name(mesh.element_face[e]) == "floor" {
             power += out.solution.irradiance[e] * mesh.element_area[e];
-            area += mesh.element_area[e];
         }
     }
+    let area: f64 = (0..scene.geometry().faces.len())
+        .filter(|&f| scene.face_object_name(FaceId(f as u32)) == "floor")
+        .map(|f| scene.geometry().faces[f].area)
+        .sum();
     let want = power / area;
     for g in [&on, &above] {
         let n = g.irradiance_w_m2.len() as f64;
