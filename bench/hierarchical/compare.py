@@ -2,7 +2,7 @@
 """Benchmark of the hierarchical solver (issue 5): one Markdown report.
 
 * `builtin:interior:DETAIL` (the generated furnished room) at the default threshold:
-  leaves, clusters, links, time, peak memory, energy balance; with --fine, again at a 4x
+  leaves, clusters, links, time, peak memory, reciprocity/residual check; with --fine, again at a 4x
   finer threshold, and the power per object of the two compared.
 * The Cornell box: the uniform hemicube solution at --reference-elements as the reference,
   then the hierarchical solver (and the uniform one) at the sizes given, each with its
@@ -69,7 +69,7 @@ def row(j, ref=None):
         f"{h['links']:,}" if h else f"({j['elements'] ** 2:,})",
         f"{j['timing']['total_seconds']:.1f} s",
         gib(j["timing"]["peak_rss_bytes"] or 0),
-        f"{j['energy_balance_error']:.1e}",
+        f"{j['reciprocity_residual_check']:.1e}",
         f"{ff['row_sum_area_weighted_mean']:.4f}",
     ]
     if ref is not None:
@@ -100,7 +100,7 @@ def main():
         f"- binary: `{a.binary}`; figures from its `--json` summary (time = whole process, peak = max RSS)",
         "",
     ]
-    head = "| command | leaves | clusters | links | time | peak | balance | row sum (area-weighted) |"
+    head = "| command | leaves | clusters | links | time | peak | recip./residual check | row sum (area-weighted) |"
     sep = "|---|---:|---:|---:|---:|---:|---:|---:|"
 
     if a.detail > 0:
@@ -117,7 +117,7 @@ def main():
                 f"Power per object, default against the 4× finer threshold: worst {100 * w:.2f} % ({name}), "
                 f"{n - n2} of {n} objects within 2 %. Worst five: "
                 + ", ".join(f"{o} {100 * x:.2f} %" for x, o in rows[:5])
-                + f". Escaped (W, G): {d['escaped_w'][1]:.3f} against {q['escaped_w'][1]:.3f}.",
+                + f". Not delivered by F (W, G): {d['undelivered_w'][1]:.3f} against {q['undelivered_w'][1]:.3f}.",
             ]
         lines.append("")
 

@@ -203,12 +203,13 @@ pub struct SolveOptions {
     /// element (weighted), rather than one at its centroid (1) [default: 2].
     #[arg(long, value_name = "M")]
     pub hemicubes_per_axis: Option<usize>,
-    /// Hemicube near field: element pairs closer than K × the sum of their radii get
-    /// the exact point-to-element kernel (with visibility rays) at the hemicube points
-    /// instead of pixel counts. 0 = off (default: with rotated Gauss-point hemicubes it
-    /// did not improve the Cornell box's energy balance).
-    #[arg(long, value_name = "K", default_value_t = 0.0)]
-    pub near_field: f64,
+    /// Near field (hemicube and ray casting): element pairs whose centroids are closer
+    /// than K × the sum of their radii get the exact area-to-area factor (contour
+    /// integral) times a sampled visible fraction, the same in both directions, instead
+    /// of pixel counts or point samples; the hemicube's far elements then share what the
+    /// row's total leaves. Dimensionless; 0 = off [default: 1.5].
+    #[arg(long, value_name = "K")]
+    pub near_field: Option<f64>,
     /// Ray casting: rays per element pair, a perfect square (1, 4, 9, 16, ...)
     /// [default: 16].
     #[arg(long, value_name = "N")]

@@ -37,11 +37,11 @@ fn parse_enum<T: ValueEnum>(s: &str, what: &str) -> Result<T> {
 }
 
 pub fn method(o: &SolveOptions, file: &FileOptions) -> Result<Method> {
-    if !(o.near_field.is_finite() && o.near_field >= 0.0) {
-        bail!(
-            "--near-field must be a finite number ≥ 0 (0 turns it off), got {}",
-            o.near_field
-        );
+    let near_field = o
+        .near_field
+        .unwrap_or(radiosity::formfactor::nearfield::DEFAULT_K);
+    if !(near_field.is_finite() && near_field >= 0.0) {
+        bail!("--near-field must be a finite number ≥ 0 (0 turns it off), got {near_field}");
     }
     let kind = match (o.form_factors, &file.form_factors) {
         (Some(k), _) => k,
@@ -55,11 +55,12 @@ pub fn method(o: &SolveOptions, file: &FileOptions) -> Result<Method> {
                 .hemicubes_per_axis
                 .or(file.hemicubes_per_axis)
                 .unwrap_or(2),
-            near_field: o.near_field,
+            near_field,
         },
         FormFactorArg::Raycast => Method::RayCast {
             samples: o.rays_per_pair.or(file.rays_per_pair).unwrap_or(16),
             seed: o.seed.or(file.seed).unwrap_or(1),
+            near_field,
         },
     })
 }

@@ -891,20 +891,42 @@ fn check_summary(csv: &Path, j: &serde_json::Value) {
         );
     }
 
-    // Energy: the balance error is max_c |emitted − absorbed − escaped| / emitted.
+    // The reciprocity/residual check is max_c |emitted − absorbed − undelivered| /
+    // emitted of the JSON's own fields (an identity of the solve, not physics).
     let emitted = rgb3(&j["emitted_w"], "emitted_w");
     let absorbed = rgb3(&j["absorbed_w"], "absorbed_w");
-    let escaped = rgb3(&j["escaped_w"], "escaped_w");
+    let undelivered = rgb3(&j["undelivered_w"], "undelivered_w");
     let mut balance: f64 = 0.0;
     for c in 0..3 {
-        assert!(emitted[c] > 0.0 && absorbed[c] > 0.0 && escaped[c] >= 0.0);
-        balance = balance.max((emitted[c] - absorbed[c] - escaped[c]).abs() / emitted[c]);
+        assert!(emitted[c] > 0.0 && absorbed[c] > 0.0 && undelivered[c] >= 0.0);
+        balance = balance.max((emitted[c] - absorbed[c] - undelivered[c]).abs() / emitted[c]);
     }
-    let error = f(&j["energy_balance_error"], "energy_balance_error");
+    let error = f(
+        &j["reciprocity_residual_check"],
+        "reciprocity_residual_check",
+    );
     assert!(
         (balance - error).abs() <= 1e-9,
-        "energy_balance_error {error}, from the JSON's own fields {balance}"
+        "reciprocity_residual_check {error}, from the JSON's own fields {balance}"
     );
+    // The physics self-check: the Cornell box is open at the front, so power escapes by
+    // the geometry; what the form factors deliver agrees with what the rays see to well
+    // within 1 % of the emitted power; the floor under the blocks is hidden.
+    let c = &j["self_check"];
+    assert_eq!(c["closed"], false, "{c}");
+    let by_rays = rgb3(&c["escaped_fraction_by_rays"], "escaped_fraction_by_rays");
+    let closure = rgb3(&c["closure_error"], "closure_error");
+    let escaped = rgb3(&c["escaped_fraction"], "escaped_fraction");
+    for ch in 0..3 {
+        assert!(by_rays[ch] > 0.1 && by_rays[ch] < 0.6, "{c}");
+        assert!(closure[ch].abs() < 1e-2, "{c}");
+        assert!(
+            (escaped[ch] - by_rays[ch] - closure[ch]).abs() < 1e-9,
+            "{c}"
+        );
+    }
+    assert!(f(&c["hidden_area_m2"], "hidden_area_m2") > 0.05, "{c}");
+    assert!(f(&c["row_sum_max"], "row_sum_max") <= 1.01, "{c}");
     assert!(f(&j["emitted_lm"], "emitted_lm") > 0.0);
 
     // Solver.
@@ -930,12 +952,13 @@ fn check_summary(csv: &Path, j: &serde_json::Value) {
         f(&ff["row_sum_max"], "row_sum_max"),
     );
     let mean = f(&ff["row_sum_mean"], "row_sum_mean");
-    // Hemicube rows are bounded by 1 (the pixels' delta factors sum to 1); ray-cast rows
-    // are estimates with their own jitter per pair, and exceed 1 a little at 4 rays.
+    // Hemicube rows are bounded by 1 (the pixels' delta factors sum to 1, summed in f64
+    // and rounded once); ray-cast rows are estimates with their own jitter per pair and
+    // may exceed 1 by their sampling error, never by more than 1 %.
     let bound = if ff["method"] == "raycast" {
-        1.25
+        1.01
     } else {
-        1.0 + 1e-3
+        1.0 + 1e-6
     };
     assert!(0.0 <= lo && lo <= mean && mean <= hi && hi <= bound, "{ff}");
 
@@ -971,10 +994,13 @@ fn hemicube_results_do_not_depend_on_threads() {
     );
     assert_eq!(without_timing(&json1), without_timing(&json2));
     assert_eq!(json1["form_factors"]["method"], "hemicube");
-    // At 300 elements the hemicube's lack of reciprocity shows in the balance (about
-    // 3e-3 at the time of writing; 3e-4 at the default 4000 elements).
-    let err = f(&json1["energy_balance_error"], "energy_balance_error");
-    assert!(err < 1e-2, "hemicube energy balance error {err}");
+    // At 300 elements the hemicube's lack of reciprocity shows in the power accounting
+    // (a signed reciprocity error for the hemicube).
+    let err = f(
+        &json1["reciprocity_residual_check"],
+        "reciprocity_residual_check",
+    );
+    assert!(err < 1e-2, "hemicube reciprocity/residual check {err}");
 }
 
 #[test]
@@ -990,9 +1016,12 @@ fn raycast_results_do_not_depend_on_threads() {
     assert_eq!(without_timing(&json1), without_timing(&json2));
     assert_eq!(json1["form_factors"]["method"], "raycast");
     assert_eq!(json1["form_factors"]["parameters"]["rays_per_pair"], 4);
-    // Ray casting is reciprocal: the balance error is just the residual.
-    let err = f(&json1["energy_balance_error"], "energy_balance_error");
-    assert!(err < 1e-3, "raycast energy balance error {err}");
+    // Ray casting is reciprocal: the check is just the solver's residual.
+    let err = f(
+        &json1["reciprocity_residual_check"],
+        "reciprocity_residual_check",
+    );
+    assert!(err < 1e-3, "raycast reciprocity/residual check {err}");
     // Another seed gives other numbers (the seed is used).
     let mut seeded = flags.to_vec();
     seeded.extend_from_slice(&["--seed", "2"]);

@@ -118,13 +118,17 @@ pub fn summary_json(
         } => {
             serde_json::json!({ "resolution": resolution, "points_per_axis": points, "near_field_k": near_field })
         }
-        radiosity::formfactor::Method::RayCast { samples, seed } => {
-            serde_json::json!({ "rays_per_pair": samples, "seed": seed })
+        radiosity::formfactor::Method::RayCast {
+            samples,
+            seed,
+            near_field,
+        } => {
+            serde_json::json!({ "rays_per_pair": samples, "seed": seed, "near_field_k": near_field })
         }
     };
     serde_json::json!({
         "format": "radiosity-summary",
-        "version": 1,
+        "version": 2,
         "elements": o.mesh.len(),
         "faces": scene.geometry().faces.len(),
         "surfaces": scene.geometry().surfaces.len(),
@@ -132,8 +136,9 @@ pub fn summary_json(
         "emitted_w": rgb(e.emitted),
         "emitted_lm": photometry::photometric(e.emitted, photometry::WHITE_EFFICACY_LM_PER_W),
         "absorbed_w": rgb(e.absorbed),
-        "escaped_w": rgb(e.escaped),
-        "energy_balance_error": e.relative_error,
+        "undelivered_w": rgb(e.undelivered),
+        "reciprocity_residual_check": e.check_error,
+        "self_check": &o.self_check,
         "radiosity_power_by_object_w": per_object,
         "form_factors": {
             "method": method,

@@ -499,6 +499,7 @@ fn solve(format: &'static str, desc: &SceneDesc) -> Solved {
         form_factors: Method::RayCast {
             samples: 4,
             seed: 1,
+            near_field: 0.0,
         },
         stop: StopCriteria {
             tolerance: 1e-8,
@@ -696,7 +697,7 @@ fn cornell_box_in_four_formats_gives_the_same_solution() {
             power.0[0],
             power.0[1],
             power.0[2],
-            o.energy.relative_error,
+            o.energy.check_error,
         );
         assert!(
             diff <= RADIOSITY_TOLERANCE,

@@ -11,21 +11,23 @@
 //! [`pipeline::solve`] runs the middle of it in one call:
 //!
 //! ```
-//! use radiosity::formfactor::Method;
 //! use radiosity::geometry::MeshSettings;
 //! use radiosity::pipeline::{solve, Config, Silent};
 //!
 //! let scene = radiosity::scene::cornell_box();
 //! let config = Config {
 //!     mesh: MeshSettings::TargetElements(200),
-//!     form_factors: Method::Hemicube { resolution: 32, points: 1, near_field: 0.0 },
 //!     ..Config::default()
 //! };
 //! let out = solve(&scene, &config, &Silent)?;
-//! // Where the light's 0.79 W (red channel) went: absorbed or out through the open front.
-//! let e = out.energy;
-//! assert!((e.emitted.0[0] - 0.7885).abs() < 1e-4);
-//! assert!(e.relative_error < 1e-2);
+//! assert!((out.energy.emitted.0[0] - 0.7885).abs() < 1e-4); // W, red channel
+//! // The physics self-check: the box is open at the front, and by rays independent of the
+//! // form factors over 20 % of the light leaves through it; the form factors deliver
+//! // what the rays see to within 1 % of the emitted power, and no row exceeds 1.
+//! let c = &out.self_check;
+//! assert!(!c.closed && c.escaped_fraction_by_rays[0] > 0.2);
+//! assert!(c.closure_error.iter().all(|e| e.abs() < 1e-2));
+//! assert!(c.row_sum_max <= 1.0 + 1e-6);
 //! // Radiosity is never negative.
 //! assert!(out.solution.radiosity.iter().all(|b| b.min_channel() >= 0.0));
 //! # Ok::<(), radiosity::Error>(())
@@ -43,6 +45,7 @@ pub mod photometry;
 pub mod pipeline;
 pub mod render;
 pub mod scene;
+pub mod selfcheck;
 pub mod solve;
 pub mod thermal;
 pub mod viewfactor;

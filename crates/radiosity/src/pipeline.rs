@@ -7,6 +7,7 @@
 use crate::accel::Bvh;
 use crate::error::{Error, ErrorKind, Result};
 use crate::formfactor::hemicube::Hemicube;
+use crate::formfactor::nearfield::NearField;
 use crate::formfactor::raycast::RayCast;
 use crate::formfactor::{FormFactor, FormFactorMatrix, FormFactorStats, Method};
 use crate::geometry::{ElementId, Mesh, MeshSettings};
@@ -22,7 +23,8 @@ use std::time::{Duration, Instant};
 pub struct Config {
     /// Meshing (default: about 4000 elements).
     pub mesh: MeshSettings,
-    /// Form factor method (default: 2 × 2 rotated hemicubes of resolution 64 per element, no near field).
+    /// Form factor method (default: 2 × 2 rotated hemicubes of resolution 64 per element,
+    /// near field k = [`crate::formfactor::nearfield::DEFAULT_K`]).
     pub form_factors: Method,
     /// Solver (default: Jacobi; the command line picks [`default_solver`] when none is
     /// asked for).
@@ -39,9 +41,6 @@ pub struct Config {
     pub hierarchical_threshold: Option<f64>,
 }
 
-/// Rays per pair for the hemicube's near field.
-pub const NEAR_FIELD_RAYS: usize = 64;
-
 /// Default memory budget for the form factor matrix: 4 GiB.
 pub const DEFAULT_MEMORY_BUDGET: u64 = 4 << 30;
 
@@ -52,7 +51,7 @@ impl Default for Config {
             form_factors: Method::Hemicube {
                 resolution: 64,
                 points: 2,
-                near_field: 0.0,
+                near_field: crate::formfactor::nearfield::DEFAULT_K,
             },
             solver: SolverKind::Jacobi,
             stop: StopCriteria {
@@ -169,8 +168,12 @@ pub struct Outcome {
     pub form_factor_stats: FormFactorStats,
     /// Row sums `Σ_j F_ij` per element.
     pub row_sums: Vec<f64>,
-    /// Where the emitted power went.
+    /// The reciprocity/residual check of the power accounting (an identity of the solve,
+    /// not a physics check: see [`EnergyBalance`]).
     pub energy: EnergyBalance,
+    /// The physics self-check: escaped and back-face fractions measured by rays, closure,
+    /// row sums, reciprocity, hidden area ([`crate::selfcheck`]).
+    pub self_check: crate::selfcheck::SelfCheck,
     /// Residual after each step.
     pub history: Vec<Progress>,
     /// Whether F was stored (false: rows computed as shot).
@@ -197,26 +200,6 @@ fn timed<T>(
     obs.end(phase, el);
     t.push((phase, el));
     out
-}
-
-/// Build the triangle list of a scene's faces for ray queries, and the face of each
-/// triangle.
-pub fn scene_triangles(scene: &Scene) -> (Vec<[crate::math::Vec3; 3]>, Vec<u32>) {
-    let g = scene.geometry();
-    let mut tris = Vec::new();
-    let mut face = Vec::new();
-    for (fi, f) in g.faces.iter().enumerate() {
-        let idx = f.indices();
-        for k in 1..idx.len() - 1 {
-            tris.push([
-                g.positions[idx[0] as usize],
-                g.positions[idx[k] as usize],
-                g.positions[idx[k + 1] as usize],
-            ]);
-            face.push(fi as u32);
-        }
-    }
-    (tris, face)
 }
 
 /// Mesh, compute form factors, solve and check the energy balance.
@@ -255,7 +238,7 @@ pub fn solve(scene: &Scene, config: &Config, obs: &dyn Observer) -> Result<Outco
     }
     let system = System::new(scene, &mesh);
     let bvh_data = timed(obs, &mut timings, Phase::Bvh, None, || {
-        let (tris, face) = scene_triangles(scene);
+        let (tris, face) = scene.triangles();
         (Bvh::build(&tris), face)
     });
     let hemicube;
@@ -266,14 +249,20 @@ pub fn solve(scene: &Scene, config: &Config, obs: &dyn Observer) -> Result<Outco
             points,
             near_field,
         } => {
-            let rc = RayCast::new(&mesh, &bvh_data.0, &bvh_data.1, NEAR_FIELD_RAYS, 1)?;
+            let nf = NearField::new(&mesh, &bvh_data.0, &bvh_data.1, near_field, 1);
             hemicube = Hemicube::new(scene.geometry(), &mesh, resolution)?
                 .with_points(points)?
-                .with_near_field(rc, near_field);
+                .with_near_field(nf);
             &hemicube
         }
-        Method::RayCast { samples, seed } => {
-            raycast = RayCast::new(&mesh, &bvh_data.0, &bvh_data.1, samples, seed)?;
+        Method::RayCast {
+            samples,
+            seed,
+            near_field,
+        } => {
+            let nf = NearField::new(&mesh, &bvh_data.0, &bvh_data.1, near_field, seed);
+            raycast =
+                RayCast::new(&mesh, &bvh_data.0, &bvh_data.1, samples, seed)?.with_near_field(nf);
             &raycast
         }
     };
@@ -332,6 +321,16 @@ pub fn solve(scene: &Scene, config: &Config, obs: &dyn Observer) -> Result<Outco
         }
     };
     let energy = energy_balance(&system, &solution, &row_sums);
+    let self_check = crate::selfcheck::check(
+        scene,
+        &mesh,
+        &solution,
+        &row_sums,
+        stats.reciprocity_error,
+        matches!(config.form_factors, Method::Hemicube { .. }),
+        &bvh_data.0,
+        &bvh_data.1,
+    );
     Ok(Outcome {
         mesh,
         system,
@@ -339,6 +338,7 @@ pub fn solve(scene: &Scene, config: &Config, obs: &dyn Observer) -> Result<Outco
         form_factor_stats: stats,
         row_sums,
         energy,
+        self_check,
         history,
         matrix_stored: matrix.is_some(),
         timings,
@@ -359,7 +359,7 @@ fn solve_hierarchical(
     use crate::solve::hierarchical::{Hierarchical, HierarchicalConfig};
     let system = System::new(scene, &mesh);
     let (bvh, tri_face) = timed(obs, &mut timings, Phase::Bvh, None, || {
-        let (tris, face) = scene_triangles(scene);
+        let (tris, face) = scene.triangles();
         (Bvh::build(&tris), face)
     });
     // The smallest element: the output mesh's largest element edge.
@@ -424,6 +424,9 @@ fn solve_hierarchical(
     };
     let stats = FormFactorStats::from_row_sums(&row_sums, &system.area);
     let energy = hr.energy_balance(&rs);
+    let self_check = crate::selfcheck::check(
+        scene, &mesh, &solution, &row_sums, None, false, &bvh, &tri_face,
+    );
     Ok(Outcome {
         mesh,
         system,
@@ -431,6 +434,7 @@ fn solve_hierarchical(
         form_factor_stats: stats,
         row_sums,
         energy,
+        self_check,
         history,
         matrix_stored: false,
         timings,

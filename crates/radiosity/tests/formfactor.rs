@@ -55,7 +55,7 @@ fn raycast_check(scene: &radiosity::scene::Scene, exact: f64) {
     use radiosity::accel::Bvh;
     use radiosity::formfactor::raycast::RayCast;
     let m = mesh(scene, 0.125);
-    let (tris, face) = radiosity::pipeline::scene_triangles(scene);
+    let (tris, face) = scene.triangles();
     let bvh = Bvh::build(&tris);
     let rc = RayCast::new(&m, &bvh, &face, 16, 7).unwrap();
     let n = m.len();
@@ -92,7 +92,7 @@ fn raycast_rows_of_a_closed_box_sum_to_one_and_are_reciprocal() {
     use radiosity::formfactor::raycast::RayCast;
     let s = closed_cube(1.0, Rgb::splat(0.5), Rgb::splat(1.0));
     let m = mesh(&s, 0.25);
-    let (tris, face) = radiosity::pipeline::scene_triangles(&s);
+    let (tris, face) = s.triangles();
     let bvh = Bvh::build(&tris);
     let rc = RayCast::new(&m, &bvh, &face, 16, 1).unwrap();
     let f = FormFactorMatrix::compute(&rc, m.len(), u128::MAX, &|_| {}).unwrap();

@@ -18,6 +18,7 @@ fn config(mesh: MeshSettings, solver: SolverKind, threshold: Option<f64>) -> Con
         form_factors: Method::RayCast {
             samples: 16,
             seed: 1,
+            near_field: radiosity::formfactor::nearfield::DEFAULT_K,
         },
         solver,
         stop: StopCriteria::new(1e-6, Some(100_000)).unwrap(),
@@ -97,10 +98,10 @@ fn cornell_box_power_per_surface_matches_the_uniform_solution() {
         100.0 * worst
     );
     // Energy balance: emitted = absorbed + escaped.
-    assert!(hr.energy.relative_error < 1e-3, "{:?}", hr.energy);
+    assert!(hr.energy.check_error < 1e-3, "{:?}", hr.energy);
     // The box is open at the front: something escapes, and not more than was emitted.
     for c in 0..3 {
-        assert!(hr.energy.escaped.0[c] > 0.0, "{:?}", hr.energy);
+        assert!(hr.energy.undelivered.0[c] > 0.0, "{:?}", hr.energy);
         assert!(
             hr.energy.absorbed.0[c] < hr.energy.emitted.0[c],
             "{:?}",
@@ -109,7 +110,7 @@ fn cornell_box_power_per_surface_matches_the_uniform_solution() {
     }
     // It agrees with the uniform solution on how much leaves through the open front
     // (within 2 %: the hemicube's own row sums are off by about 1e-3).
-    let esc = (hr.energy.escaped.0[0] / uniform.energy.escaped.0[0] - 1.0).abs();
+    let esc = (hr.energy.undelivered.0[0] / uniform.energy.undelivered.0[0] - 1.0).abs();
     assert!(
         esc < 0.02,
         "escaped {:?} vs {:?}",
@@ -136,7 +137,7 @@ fn furnace_holds_for_the_hierarchical_solver() {
     }
     eprintln!("furnace: {h:?}, worst |B/2 − 1| = {worst:.2e}");
     assert!(worst < 5e-3, "furnace off by {worst}");
-    assert!(o.energy.relative_error < 1e-3, "{:?}", o.energy);
+    assert!(o.energy.check_error < 1e-3, "{:?}", o.energy);
 }
 
 /// A fixed threshold for the scaling tests, W/m² (about 2e-3 of the Cornell box's mean
@@ -302,13 +303,13 @@ fn clusters_keep_links_linear_in_input_faces() {
             "{} links for {n} faces",
             h.links
         );
-        assert!(o.energy.relative_error < 1e-3, "{:?}", o.energy);
+        assert!(o.energy.check_error < 1e-3, "{:?}", o.energy);
         // Closed: what "escapes" (Σ A B (1 − Σ_j F_ij) over the leaves) is the clusters'
         // approximation (they spread what they receive by projected area, blind to each
         // member's position). Regression: when refinement passes re-tested cluster links
         // by their own Monte Carlo factors, the links kept were biased low and 1.6–2.2 %
         // escaped here; re-tested by the rule that made them, 0.3–0.8 %.
-        let esc = o.energy.escaped.max_channel() / o.energy.emitted.max_channel();
+        let esc = o.energy.undelivered.max_channel() / o.energy.emitted.max_channel();
         eprintln!("k = {k}: the closed box lets {:.2} % escape", 100.0 * esc);
         assert!(esc.abs() < 0.012, "a closed box lets {esc} escape");
         // Closed, every row sums to 1, so the area-weighted mean is 1 whatever the links

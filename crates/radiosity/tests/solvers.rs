@@ -41,6 +41,7 @@ fn hemicube_with_near_field() -> Method {
 const RAYCAST_16: Method = Method::RayCast {
     samples: 16,
     seed: 1,
+    near_field: radiosity::formfactor::nearfield::DEFAULT_K,
 };
 const ALL_SOLVERS: [SolverKind; 4] = [
     SolverKind::Jacobi,
@@ -428,19 +429,15 @@ fn energy_balances_with_the_pipeline_defaults() {
         final_residual(&out.history),
         e.emitted,
         e.absorbed,
-        e.escaped,
-        e.relative_error,
+        e.undelivered,
+        e.check_error,
         out.form_factor_stats,
         out.timings,
         t0.elapsed()
     );
     assert!(out.matrix_stored);
     assert!(final_residual(&out.history) < config.stop.tolerance);
-    assert!(
-        e.relative_error < 1e-3,
-        "relative error {}",
-        e.relative_error
-    );
+    assert!(e.check_error < 1e-3, "relative error {}", e.check_error);
 }
 
 /// Energy balance of every solver on one form factor method at ~1000 elements.
@@ -473,18 +470,18 @@ fn energy_all_solvers(method: Method) {
             kind.name(),
             hist.len(),
             final_residual(&hist),
-            eb.relative_error,
+            eb.check_error,
             eb.emitted,
             eb.absorbed,
-            eb.escaped
+            eb.undelivered
         );
         assert!(final_residual(&hist) < defaults.tolerance);
         assert!(
-            eb.relative_error < 1e-2,
+            eb.check_error < 1e-2,
             "{} {}: {}",
             label(method),
             kind.name(),
-            eb.relative_error
+            eb.check_error
         );
     }
     eprintln!("energy {} took {:?}", label(method), t0.elapsed());
@@ -698,8 +695,8 @@ fn memory_budget(method: Method) {
         rel_l2(&rows.system.area, &rows.solution.radiosity, &gathering),
         rel_l2(&rows.system.area, &rows.solution.radiosity, &shooting),
         rel_l2(&rows.system.area, &stored.solution.radiosity, &gathering),
-        rows.energy.relative_error,
-        stored.energy.relative_error,
+        rows.energy.check_error,
+        stored.energy.check_error,
         t0.elapsed()
     );
     assert!(final_residual(&rows.history) < 1e-4);

@@ -11,7 +11,7 @@ use radiosity::accel::{Bvh, Ray};
 use radiosity::formfactor::Method;
 use radiosity::geometry::MeshSettings;
 use radiosity::math::SplitMix64;
-use radiosity::pipeline::{self, scene_triangles, Config};
+use radiosity::pipeline::{self, Config};
 use radiosity::render::{render, RenderSettings};
 use radiosity::solve::StopCriteria;
 use radiosity::Vec3;
@@ -45,6 +45,7 @@ fn pipeline_table(args: &BenchArgs) -> Result<()> {
                 crate::args::FormFactorArg::Raycast => Method::RayCast {
                     samples: 16,
                     seed: 1,
+                    near_field: radiosity::formfactor::nearfield::DEFAULT_K,
                 },
             };
             if matches!(method, Method::RayCast { .. }) && n > args.raycast_max {
@@ -117,7 +118,7 @@ fn pipeline_table(args: &BenchArgs) -> Result<()> {
                     render_s,
                     total,
                     human_bytes(peak),
-                    o.energy.relative_error
+                    o.energy.check_error
                 );
             }
         }
@@ -142,7 +143,7 @@ impl Rng {
 fn rays(args: &BenchArgs) -> Result<()> {
     use rayon::prelude::*;
     let scene = radiosity::scene::cornell_box();
-    let (tris, _) = scene_triangles(&scene);
+    let (tris, _) = scene.triangles();
     let t = Instant::now();
     let bvh = Bvh::build(&tris);
     let build = t.elapsed();

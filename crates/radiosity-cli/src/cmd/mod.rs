@@ -195,12 +195,30 @@ pub fn print_summary(config: &Config, o: &Outcome) {
     );
     let e = &o.energy;
     eprintln!(
-        "energy (W, R/G/B): emitted {:.4}/{:.4}/{:.4}, absorbed {:.4}/{:.4}/{:.4}, escaped {:.4}/{:.4}/{:.4}; balance error {:.2e}",
+        "power (W, R/G/B): emitted {:.4}/{:.4}/{:.4}, absorbed {:.4}/{:.4}/{:.4}, not delivered by F {:.4}/{:.4}/{:.4}; reciprocity/residual check {:.2e} (an identity of the solve, not a physics check)",
         e.emitted.0[0], e.emitted.0[1], e.emitted.0[2],
         e.absorbed.0[0], e.absorbed.0[1], e.absorbed.0[2],
-        e.escaped.0[0], e.escaped.0[1], e.escaped.0[2],
-        e.relative_error
+        e.undelivered.0[0], e.undelivered.0[1], e.undelivered.0[2],
+        e.check_error
     );
+    let c = &o.self_check;
+    let f3 = |x: [f64; 3]| format!("{:.2e}/{:.2e}/{:.2e}", x[0], x[1], x[2]);
+    eprintln!(
+        "self-check (fractions of emitted power, by {} probe rays per element): escaped {} ({}: {} by rays), back faces {}, closure error {} (probe noise {:.1e}); row sums ≤ {:.6} (element {}); hidden {:.6} m²",
+        c.probe_rays_per_element,
+        f3(c.escaped_fraction),
+        if c.closed { "closed" } else { "open" },
+        f3(c.escaped_fraction_by_rays),
+        f3(c.back_face_fraction),
+        f3(c.closure_error),
+        c.probe_noise,
+        c.row_sum_max,
+        c.row_sum_max_element,
+        c.hidden_area_m2
+    );
+    for w in &c.warnings {
+        eprintln!("warning: self-check: {w}");
+    }
 }
 
 /// Fail early (before any long work) if an output file could not be written there.
@@ -226,8 +244,11 @@ fn print_uniform_form_factors(config: &Config, o: &Outcome) {
                 points,
                 near_field,
             } => format!(" {points}×{points} × {resolution}², near field k = {near_field}"),
-            radiosity::formfactor::Method::RayCast { samples, seed } =>
-                format!(" {samples} rays/pair, seed {seed}"),
+            radiosity::formfactor::Method::RayCast {
+                samples,
+                seed,
+                near_field,
+            } => format!(" {samples} rays/pair, seed {seed}, near field k = {near_field}"),
         }
     );
 }

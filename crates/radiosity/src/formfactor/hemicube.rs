@@ -15,19 +15,17 @@
 //! that energy is absorbed by the back side or leaves the scene, and the row sum
 //! `Σ_j F_ij` falls below 1 by exactly that amount.
 //!
-//! **Near field.** A hemicube measures from one point, the element's centroid; for
-//! elements close to each other (across a corner, a block standing on a floor) the factor
-//! varies strongly over the element and the point estimate is biased, which shows up as
-//! a reciprocity error and an energy imbalance that finer hemicubes do not remove. With
+//! **Near field.** A hemicube measures from a few points of the element; for elements
+//! close to each other (across a corner, a wall centimetres from a light) the factor
+//! varies strongly over the receiver and the point estimate is biased, which shows up as
+//! a reciprocity error and as more power absorbed than emitted. With
 //! [`Hemicube::with_near_field`], pairs whose centroids are closer than `k` times the sum
-//! of the elements' radii are instead integrated over both areas by
-//! [`RayCast::factor_at`](super::raycast::RayCast::factor_at) (exact kernel, visibility
-//! rays). Far pairs keep the hemicube
-//! value. A near pair is evaluated at the very points where the row's hemicubes stand,
-//! with the exact kernel instead of pixels, so each row stays a consistent partition of
-//! the hemisphere; the row keeps the hemicube's total (the exact delta form factors of
-//! every front face it saw, so 1 in a closed scene), and the far elements share what the
-//! near ones leave (their pixel estimates are scaled by one factor per row, close to 1).
+//! of the elements' radii get the exact area-to-area factor with sampled visibility
+//! ([`super::nearfield`]) in both directions, so they are reciprocal. The row keeps the
+//! hemicube's total (the exact delta form factors of every front face its pixels saw: 1
+//! in a closed scene, minus what sees backs), and the far elements share what the near
+//! ones leave (their pixel estimates are scaled by one factor per row, close to 1); the
+//! row sum therefore never exceeds the hemicube's, which never exceeds 1.
 //!
 //! Parameters: `resolution` — pixels across the top face (even, 2..=4096; typical
 //! 64–256; the cost per row grows as resolution²); near-field factor `k` (typical 3).
@@ -54,73 +52,10 @@ pub struct Hemicube<'a> {
 }
 
 struct NearField<'a> {
-    raycast: super::raycast::RayCast<'a>,
+    pairs: super::nearfield::NearField<'a>,
     /// CSR lists: the near elements of element i are `list[start[i]..start[i + 1]]`.
     start: Vec<u32>,
     list: Vec<u32>,
-}
-
-/// For every element, the elements on other faces whose centroid lies within
-/// `k (r_i + r_j)` of its own (r: largest centroid-to-vertex distance), found with a
-/// uniform grid over the centroids.
-fn near_pairs(mesh: &Mesh, k: f64) -> (Vec<u32>, Vec<u32>) {
-    let n = mesh.len();
-    let radius: Vec<f64> = (0..n)
-        .map(|e| {
-            let (p, m) = mesh.element_points(ElementId(e as u32));
-            let c = mesh.element_centroid[e];
-            p[..m].iter().map(|q| q.distance(c)).fold(0.0, f64::max)
-        })
-        .collect();
-    let r_max = radius.iter().copied().fold(0.0, f64::max);
-    let mut sorted = radius.clone();
-    sorted.sort_by(|a, b| a.total_cmp(b));
-    let r_med = sorted.get(n / 2).copied().unwrap_or(r_max).max(1e-12);
-    let cell = 2.0 * k * r_med;
-    let key = |p: Vec3| {
-        (
-            (p.x / cell).floor() as i64,
-            (p.y / cell).floor() as i64,
-            (p.z / cell).floor() as i64,
-        )
-    };
-    let mut grid: std::collections::HashMap<(i64, i64, i64), Vec<u32>> = Default::default();
-    for e in 0..n {
-        grid.entry(key(mesh.element_centroid[e]))
-            .or_default()
-            .push(e as u32);
-    }
-    let mut start = Vec::with_capacity(n + 1);
-    let mut list = Vec::new();
-    start.push(0);
-    for i in 0..n {
-        let c = mesh.element_centroid[i];
-        let reach = k * (radius[i] + r_max);
-        let span = (reach / cell).ceil() as i64;
-        let (kx, ky, kz) = key(c);
-        let first = list.len();
-        for dx in -span..=span {
-            for dy in -span..=span {
-                for dz in -span..=span {
-                    if let Some(cands) = grid.get(&(kx + dx, ky + dy, kz + dz)) {
-                        for &j in cands {
-                            let j_ = j as usize;
-                            if j_ != i
-                                && mesh.element_face[j_] != mesh.element_face[i]
-                                && c.distance(mesh.element_centroid[j_])
-                                    < k * (radius[i] + radius[j_])
-                            {
-                                list.push(j);
-                            }
-                        }
-                    }
-                }
-            }
-        }
-        list[first..].sort_unstable();
-        start.push(list.len() as u32);
-    }
-    (start, list)
 }
 
 /// Exact delta form factors of a hemicube of the given resolution: the top face
@@ -232,16 +167,12 @@ impl<'a> Hemicube<'a> {
         Ok(self)
     }
 
-    /// Integrate near pairs (centroids closer than `k (r_i + r_j)`) with `raycast`
-    /// instead of the hemicube; see the module documentation. `k ≤ 0` turns it off.
-    pub fn with_near_field(mut self, raycast: super::raycast::RayCast<'a>, k: f64) -> Self {
-        if k > 0.0 {
-            let (start, list) = near_pairs(self.mesh, k);
-            self.near_field = Some(NearField {
-                raycast,
-                start,
-                list,
-            });
+    /// Integrate near pairs (centroids closer than `k (r_i + r_j)`, `k` from `pairs`)
+    /// exactly instead of by pixels; see the module documentation. `k ≤ 0` turns it off.
+    pub fn with_near_field(mut self, pairs: super::nearfield::NearField<'a>) -> Self {
+        if pairs.k() > 0.0 {
+            let (start, list) = pairs.pairs();
+            self.near_field = Some(NearField { pairs, start, list });
         }
         self
     }
@@ -312,39 +243,58 @@ impl FormFactor for Hemicube<'_> {
         };
         #[cfg(not(feature = "parallel"))]
         let lists: Vec<Vec<(u32, f32)>> = points.iter().enumerate().map(see).collect();
+        // Summed in f64 and rounded once: the row sum then exceeds the delta form factors'
+        // total (≤ 1) by at most half an f32 ulp of it.
+        let mut acc = vec![0.0f64; out.len()];
         for list in &lists {
             for &(j, v) in list {
-                out[j as usize] += v;
+                acc[j as usize] += v as f64;
             }
         }
         if let Some(nf) = &self.near_field {
             let ii = i.index();
             let near = &nf.list[nf.start[ii] as usize..nf.start[ii + 1] as usize];
-            if near.is_empty() {
-                return;
-            }
-            let total: f64 = out.iter().map(|&x| x as f64).sum();
-            let near_pixels: f64 = near.iter().map(|&j| out[j as usize] as f64).sum();
-            let mut near_exact = 0.0;
-            for &j in near {
-                let f = nf.raycast.factor_at(ii, j as usize, &points);
-                out[j as usize] = f as f32;
-                near_exact += f;
-            }
-            // The hemicube's total (exact delta form factors over the front faces it saw)
-            // stays the row's total: the far elements share what the near ones leave.
-            let far = total - near_pixels;
-            if far > 1e-12 && total > near_exact {
-                let scale = ((total - near_exact) / far) as f32;
+            if !near.is_empty() {
+                let total: f64 = acc.iter().sum();
+                let near_pixels: f64 = near.iter().map(|&j| acc[j as usize]).sum();
+                let area = self.mesh.element_area[ii];
+                let mut near_exact = 0.0;
+                for &j in near {
+                    let f = nf.pairs.area_factor(ii, j as usize) / area;
+                    acc[j as usize] = f;
+                    near_exact += f;
+                }
+                // The hemicube's total stays the row's total: the far elements share what
+                // the near ones leave (or, should the near ones alone exceed it, get
+                // nothing and the near ones are scaled down to it).
+                let far = total - near_pixels;
+                let (far_scale, near_scale) = if near_exact > total {
+                    (
+                        0.0,
+                        if near_exact > 0.0 {
+                            total / near_exact
+                        } else {
+                            0.0
+                        },
+                    )
+                } else if far > 1e-300 {
+                    ((total - near_exact) / far, 1.0)
+                } else {
+                    (1.0, 1.0)
+                };
                 let mut k = 0;
-                for (j, x) in out.iter_mut().enumerate() {
+                for (j, x) in acc.iter_mut().enumerate() {
                     if k < near.len() && near[k] as usize == j {
+                        *x *= near_scale;
                         k += 1;
                     } else {
-                        *x *= scale;
+                        *x *= far_scale;
                     }
                 }
             }
+        }
+        for (o, a) in out.iter_mut().zip(&acc) {
+            *o = *a as f32;
         }
     }
 }

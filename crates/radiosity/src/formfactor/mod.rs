@@ -12,6 +12,7 @@
 pub mod analytic;
 pub mod contour;
 pub mod hemicube;
+pub mod nearfield;
 pub mod raycast;
 
 use crate::error::{Error, ErrorKind, Result};
@@ -45,8 +46,9 @@ pub trait FormFactor: Sync {
 pub enum Method {
     /// Hemicube item buffers; `resolution` pixels across the top face (even; default
     /// 64); `points × points` hemicubes per element at Gauss points (default 2); pairs
-    /// closer than `near_field` × the sum of their radii get the exact kernel instead of
-    /// pixels (default 0 = off).
+    /// closer than `near_field` × the sum of their radii get the exact area-to-area
+    /// factor with sampled visibility instead of pixels (default
+    /// [`nearfield::DEFAULT_K`]; 0 = off).
     Hemicube {
         /// Pixels across the top face.
         resolution: usize,
@@ -56,12 +58,16 @@ pub enum Method {
         near_field: f64,
     },
     /// Ray casting; `samples` stratified sample pairs per element pair (default 16), seed
-    /// for the sample jitter (default 1).
+    /// for the sample jitter (default 1); pairs closer than `near_field` × the sum of
+    /// their radii get the exact area-to-area factor with sampled visibility (default
+    /// [`nearfield::DEFAULT_K`]; 0 = off).
     RayCast {
         /// Sample points per element pair.
         samples: usize,
         /// Seed of the jitter; the result depends on it and not on the thread count.
         seed: u64,
+        /// Near-field distance factor k (0 turns it off).
+        near_field: f64,
     },
 }
 

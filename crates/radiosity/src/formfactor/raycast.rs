@@ -10,10 +10,14 @@
 //!
 //! Unoccluded pairs are thus computed by a high-order quadrature of an exact kernel (which
 //! stays bounded for adjacent elements), and only partial occlusion is estimated
-//! stochastically. Each unordered pair is estimated once, from its
-//! lower-numbered element, with a seed derived from (seed, a, b), and the other direction
-//! follows by reciprocity: `A_a F_ab = A_b F_ba` holds exactly, and the result does not
-//! depend on the number of threads.
+//! stochastically. Each unordered pair is estimated once, with a seed derived from
+//! (seed, a, b), by integrating over the **smaller** of the two elements (so that the
+//! factor divided by the smaller area, the larger of the two directions, is integrated
+//! directly and not magnified by an area ratio: a small element beside a large one would
+//! otherwise get row sums of several), and the other direction follows by reciprocity:
+//! `A_a F_ab = A_b F_ba` holds exactly, and the result does not depend on the number of
+//! threads. With [`RayCast::with_near_field`], pairs close against their size get the
+//! exact area-to-area factor with sampled visibility instead ([`super::nearfield`]).
 //!
 //! Parameters: `samples` — rays per element pair, a perfect square m² (1..=1024,
 //! default 16); `seed` — jitter seed.
@@ -29,6 +33,7 @@ use crate::math::{SplitMix64, Vec3};
 /// Ray-cast form factors over a mesh.
 pub struct RayCast<'a> {
     mesh: &'a Mesh,
+    near: Option<super::nearfield::NearField<'a>>,
     bvh: &'a Bvh,
     tri_face: &'a [u32],
     samples: usize,
@@ -60,6 +65,7 @@ impl<'a> RayCast<'a> {
         }
         Ok(RayCast {
             mesh,
+            near: None,
             bvh,
             tri_face,
             samples,
@@ -67,6 +73,12 @@ impl<'a> RayCast<'a> {
             seed,
             gauss: crate::geometry::quadrature::gauss_legendre(strata),
         })
+    }
+
+    /// Integrate pairs in each other's near field exactly ([`super::nearfield`]).
+    pub fn with_near_field(mut self, near: super::nearfield::NearField<'a>) -> Self {
+        self.near = (near.k() > 0.0).then_some(near);
+        self
     }
 
     /// Gauss point k of element e and its weight (weights of an element sum to 1).
@@ -97,9 +109,20 @@ impl<'a> RayCast<'a> {
         )
     }
 
-    /// `F_ab` estimated from points on a (any a, b).
+    /// `F_ab` (a < b): exact for a near pair, else estimated from points on the smaller
+    /// of the two and converted by reciprocity when that is b.
     fn pair(&self, a: usize, b: usize) -> f64 {
-        self.pair_at(a, b, self.samples, |k| self.gauss_point(a, k))
+        let area = &self.mesh.element_area;
+        if let Some(nf) = &self.near {
+            if nf.is_near(a, b) {
+                return nf.area_factor(a, b) / area[a];
+            }
+        }
+        if area[b] < area[a] {
+            self.pair_at(b, a, self.samples, |k| self.gauss_point(b, k)) * area[b] / area[a]
+        } else {
+            self.pair_at(a, b, self.samples, |k| self.gauss_point(a, k))
+        }
     }
 
     /// `F_ab ≈ Σ_k w_k F(x_k → b) V(x_k, y_k)` over `count` weighted points `point(k)` of
@@ -172,18 +195,6 @@ impl<'a> RayCast<'a> {
 }
 
 impl RayCast<'_> {
-    /// `F_ij` integrated over given weighted points of element i (weights summing to 1),
-    /// with the exact kernel at each point and one visibility ray per point. Not
-    /// symmetrised: a caller that measures the rest of i's row at the same points keeps
-    /// the row consistent.
-    pub fn factor_at(&self, i: usize, j: usize, points: &[(Vec3, f64)]) -> f64 {
-        if i == j {
-            0.0
-        } else {
-            self.pair_at(i, j, points.len(), |k| points[k])
-        }
-    }
-
     /// `F_ij` for one pair: estimated once per unordered pair (from the lower-numbered
     /// element), so `A_i F_ij = A_j F_ji` exactly.
     pub fn factor(&self, i: usize, j: usize) -> f64 {

@@ -261,7 +261,7 @@ impl<'a> IrradianceProbe<'a> {
                 ),
             ));
         }
-        let (tris, tri_face) = crate::pipeline::scene_triangles(scene);
+        let (tris, tri_face) = scene.triangles();
         let m = samples_per_axis;
         let samples = (0..m * m)
             .map(|k| {

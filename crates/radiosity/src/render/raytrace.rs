@@ -185,7 +185,7 @@ impl<'a> Tracer<'a> {
             ));
         }
         let g = scene.geometry();
-        let (tris, tri_face) = crate::pipeline::scene_triangles(scene);
+        let (tris, tri_face) = scene.triangles();
         let bvh = Bvh::build(&tris);
         let nf = g.faces.len();
         let mut twin = vec![NONE; nf];

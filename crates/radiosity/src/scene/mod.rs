@@ -178,6 +178,26 @@ impl Scene {
             .map(|(n, a)| (n.clone(), a))
             .collect()
     }
+    /// The triangles of every face (a fan per face), in metres, and the face of each: what
+    /// ray queries are built over ([`crate::accel::Bvh::build`]). Hidden faces are
+    /// included (they block rays).
+    pub fn triangles(&self) -> (Vec<[Vec3; 3]>, Vec<u32>) {
+        let g = &self.geometry;
+        let mut tris = Vec::new();
+        let mut face = Vec::new();
+        for (fi, f) in g.faces.iter().enumerate() {
+            let idx = f.indices();
+            for k in 1..idx.len() - 1 {
+                tris.push([
+                    g.positions[idx[0] as usize],
+                    g.positions[idx[k] as usize],
+                    g.positions[idx[k + 1] as usize],
+                ]);
+                face.push(fi as u32);
+            }
+        }
+        (tris, face)
+    }
     /// Total area of the hidden faces, m².
     pub fn hidden_area(&self) -> f64 {
         self.geometry

@@ -258,7 +258,7 @@ impl<'a> Hierarchical<'a> {
     /// Build the face roots, the cluster tree and the initial links (refined against the
     /// emission from the root's self-link down), and push–pull the emission. `bvh` and
     /// `tri_face` are the scene's triangles and the face of each
-    /// ([`crate::pipeline::scene_triangles`]). `tolerance` is the sweep residual to reach
+    /// ([`crate::scene::Scene::triangles`]). `tolerance` is the sweep residual to reach
     /// before each refinement pass (fraction of emitted power).
     pub fn new(
         scene: &Scene,
@@ -1265,7 +1265,7 @@ mod tests {
         let scene = Scene::build_geometry(&subdivided_box_desc(8)).unwrap();
         let n = scene.geometry().faces.len();
         assert!(n > FLAT_FACES);
-        let (tris, tf) = crate::pipeline::scene_triangles(&scene);
+        let (tris, tf) = scene.triangles();
         let bvh = Bvh::build(&tris);
         let mut c = HierarchicalConfig::for_scene(&scene, 1.0);
         c.threshold = 1.0; // nothing emits: no refinement by radiosity, only by geometry

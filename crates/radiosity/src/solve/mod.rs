@@ -316,31 +316,36 @@ pub struct EnergyBalance {
     pub emitted: Rgb,
     /// `Σ A_i (1 − ρ_i) H_i`.
     pub absorbed: Rgb,
-    /// `Σ A_i b_i (1 − Σ_j F_ij)`: left the scene (or hit the back of a one-sided face).
-    pub escaped: Rgb,
-    /// `max_c |emitted − absorbed − escaped| / emitted`: a reciprocity and convergence check.
-    pub relative_error: f64,
+    /// `Σ A_i b_i (1 − Σ_j F_ij)`: what F delivers to no element (it leaves the scene or
+    /// is absorbed by the back of a one-sided face).
+    pub undelivered: Rgb,
+    /// `max_c |emitted − absorbed − undelivered| / emitted`. **Not a physics check**: it
+    /// is an identity of the solve, `Σ_ij B_j (A_j F_ji − A_i F_ij) − Σ_i A_i r_i`, so the
+    /// residual for a reciprocal F and a signed reciprocity error for the hemicube; a
+    /// wrong but reciprocal F passes it. [`crate::selfcheck`] is the physics check.
+    pub check_error: f64,
 }
 
-/// The energy balance of a solution, given the row sums of F.
+/// The reciprocity/residual check of a solution (see [`EnergyBalance`]), given the row
+/// sums of F.
 pub fn energy_balance(system: &System, solution: &Solution, row_sums: &[f64]) -> EnergyBalance {
     let mut absorbed = Rgb::ZERO;
-    let mut escaped = Rgb::ZERO;
+    let mut undelivered = Rgb::ZERO;
     for (i, &rs) in row_sums.iter().enumerate().take(system.len()) {
         let a = system.area[i];
         absorbed += (Rgb::ONE - system.reflectance[i]).mul_rgb(solution.irradiance[i]) * a;
-        escaped += solution.radiosity[i] * (a * (1.0 - rs));
+        undelivered += solution.radiosity[i] * (a * (1.0 - rs));
     }
-    EnergyBalance::new(system.emitted_power(), absorbed, escaped)
+    EnergyBalance::new(system.emitted_power(), absorbed, undelivered)
 }
 
 impl EnergyBalance {
-    /// The balance of these powers (W per channel), with its relative error.
-    pub fn new(emitted: Rgb, absorbed: Rgb, escaped: Rgb) -> EnergyBalance {
-        let relative_error = (0..3)
+    /// The balance of these powers (W per channel), with its check error.
+    pub fn new(emitted: Rgb, absorbed: Rgb, undelivered: Rgb) -> EnergyBalance {
+        let check_error = (0..3)
             .map(|c| {
                 if emitted.0[c] > 0.0 {
-                    (emitted.0[c] - absorbed.0[c] - escaped.0[c]).abs() / emitted.0[c]
+                    (emitted.0[c] - absorbed.0[c] - undelivered.0[c]).abs() / emitted.0[c]
                 } else {
                     0.0
                 }
@@ -349,8 +354,8 @@ impl EnergyBalance {
         EnergyBalance {
             emitted,
             absorbed,
-            escaped,
-            relative_error,
+            undelivered,
+            check_error,
         }
     }
 }
