@@ -207,3 +207,128 @@ pub fn rel_l2(area: &[f64], x: &[Rgb], reference: &[Rgb]) -> f64 {
     }
     (num / den).sqrt()
 }
+
+/// Scenes of rooms, boxes, panels and spheres in metres, for the contact and near-field
+/// tests: faces are added to the current object until [`Builder::object`] names it.
+pub struct Builder {
+    desc: SceneDesc,
+    faces: Vec<FaceDesc>,
+    line: u32,
+}
+
+impl Default for Builder {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Builder {
+    pub fn new() -> Self {
+        Builder {
+            desc: SceneDesc {
+                metres_per_unit: 1.0,
+                ..Default::default()
+            },
+            faces: Vec::new(),
+            line: 0,
+        }
+    }
+    /// A material (reflectance, emitted radiance in W/(m² sr)); its index.
+    pub fn material(&mut self, reflectance: Rgb, emission: Rgb) -> u32 {
+        self.desc.materials.push(MaterialDesc {
+            name: format!("m{}", self.desc.materials.len()),
+            reflectance,
+            emission,
+            two_sided: false,
+            source: SourceLoc::default(),
+            specular: Specular::None,
+        });
+        self.desc.materials.len() as u32 - 1
+    }
+    /// A polygon (counter-clockwise about its front).
+    pub fn poly(&mut self, material: u32, pts: &[Vec3]) {
+        let base = self.desc.positions.len() as u32;
+        self.desc.positions.extend_from_slice(pts);
+        self.line += 1;
+        self.faces.push(FaceDesc {
+            vertices: (base..base + pts.len() as u32).collect(),
+            material,
+            source: SourceLoc {
+                file: "builder".into(),
+                line: self.line,
+            },
+        });
+    }
+    /// The parallelogram o, o+u, o+u+v, o+v, facing along u × v.
+    pub fn quad(&mut self, material: u32, o: Vec3, u: Vec3, v: Vec3) {
+        self.poly(material, &[o, o + u, o + u + v, o + v]);
+    }
+    /// An axis-aligned closed box with outward faces.
+    pub fn cuboid(&mut self, material: u32, lo: Vec3, hi: Vec3) {
+        let d = hi - lo;
+        let (x, y, z) = (Vec3::X * d.x, Vec3::Y * d.y, Vec3::Z * d.z);
+        self.quad(material, lo, z, y); // −x
+        self.quad(material, lo + x, y, z); // +x
+        self.quad(material, lo, x, z); // −y
+        self.quad(material, lo + y, z, x); // +y
+        self.quad(material, lo, y, x); // −z
+        self.quad(material, lo + z, x, y); // +z
+    }
+    /// The inside of the box [0, size]: six quads facing inwards.
+    pub fn room(&mut self, material: u32, size: Vec3) {
+        let (x, y, z) = (Vec3::X * size.x, Vec3::Y * size.y, Vec3::Z * size.z);
+        self.quad(material, Vec3::ZERO, z, x); // floor, +y
+        self.quad(material, y, x, z); // ceiling, −y
+        self.quad(material, Vec3::ZERO, y, z); // x = 0, +x
+        self.quad(material, x, z, y); // x = size.x, −x
+        self.quad(material, Vec3::ZERO, x, y); // z = 0, +z
+        self.quad(material, z, y, x); // z = size.z, −z
+    }
+    /// A horizontal square panel of half side `half` centred at `c`, facing down.
+    pub fn panel_down(&mut self, material: u32, c: Vec3, half: f64) {
+        let o = c - Vec3::new(half, 0.0, half);
+        self.quad(material, o, Vec3::X * (2.0 * half), Vec3::Z * (2.0 * half));
+    }
+    /// A UV sphere (triangles at the poles, quads between) with outward faces.
+    pub fn sphere(&mut self, material: u32, c: Vec3, r: f64, slices: usize, stacks: usize) {
+        let p = |i: usize, j: usize| {
+            let th = std::f64::consts::PI * j as f64 / stacks as f64;
+            let ph = std::f64::consts::TAU * i as f64 / slices as f64;
+            c + Vec3::new(
+                r * th.sin() * ph.cos(),
+                -r * th.cos(),
+                r * th.sin() * ph.sin(),
+            )
+        };
+        for j in 0..stacks {
+            for i in 0..slices {
+                let (a, b, cc, d) = (p(i, j), p(i + 1, j), p(i + 1, j + 1), p(i, j + 1));
+                if j == 0 {
+                    self.poly(material, &[a, d, cc]);
+                } else if j == stacks - 1 {
+                    self.poly(material, &[a, d, b]);
+                } else {
+                    self.poly(material, &[a, d, cc, b]);
+                }
+            }
+        }
+    }
+    /// Name the faces added since the last call as one object.
+    pub fn object(&mut self, name: &str) {
+        self.desc.objects.push(ObjectDesc {
+            name: name.into(),
+            faces: std::mem::take(&mut self.faces),
+        });
+    }
+    /// The description (pending faces become an object `rest`).
+    pub fn desc(mut self) -> SceneDesc {
+        if !self.faces.is_empty() {
+            self.object("rest");
+        }
+        self.desc
+    }
+    /// The built scene.
+    pub fn build(self) -> Scene {
+        Scene::build(&self.desc()).expect("valid test scene")
+    }
+}

@@ -3,39 +3,49 @@
 //!
 //! For a pair (a, b), each of `samples = m²` points x_k on a (an m × m Gauss–Legendre
 //! rule over the element, weights w_k) contributes the exact unoccluded factor from x_k
-//! to b (Lambert's contour formula, b clipped to x_k's hemisphere) times the visibility
-//! of a stratified, seeded, jittered point y_k on b:
+//! to b (Lambert's contour formula, b clipped to x_k's hemisphere); the sum is multiplied
+//! by the pair's visible fraction V_ab, from rays between stratified points of both
+//! elements, each weighted by the point-to-point kernel `cos θ_a cos θ_b / r²`, in
+//! batches of `samples` until its standard error is below [`VISIBILITY_ERROR`] (at most
+//! [`VISIBILITY_MAX_RAYS`]; none where nothing lies in the box around both):
 //!
-//! `F_ab ≈ Σ_k w_k F(dA(x_k) → A_b) · V(x_k, y_k)`.
+//! `F_ab ≈ Σ_k w_k F(dA(x_k) → A_b) · V_ab`,
 //!
-//! Unoccluded pairs are thus computed by a high-order quadrature of an exact kernel (which
-//! stays bounded for adjacent elements), and only partial occlusion is estimated
-//! stochastically. Each unordered pair is estimated once, with a seed derived from
-//! (seed, a, b), by integrating over the **smaller** of the two elements (so that the
-//! factor divided by the smaller area, the larger of the two directions, is integrated
-//! directly and not magnified by an area ratio: a small element beside a large one would
-//! otherwise get row sums of several), and the other direction follows by reciprocity:
-//! `A_a F_ab = A_b F_ba` holds exactly, and the result does not depend on the number of
-//! threads. With [`RayCast::with_near_field`], pairs close against their size get the
-//! exact area-to-area factor with sampled visibility instead ([`super::nearfield`]).
+//! exact when b is wholly visible or wholly hidden. Unoccluded pairs are thus computed
+//! by a high-order quadrature of an exact kernel (which stays bounded for adjacent
+//! elements), and only partial occlusion is estimated stochastically, to a stated error.
+//! Each unordered pair is estimated once, seeded by (seed, a, b), by integrating over the
+//! **smaller** of the two elements (so that the factor divided by the smaller area, the
+//! larger of the two directions, is integrated directly and not magnified by an area
+//! ratio: a small element beside a large one would otherwise get row sums of several),
+//! and the other direction follows by reciprocity: `A_a F_ab = A_b F_ba` holds exactly,
+//! and the result does not depend on the number of threads. With
+//! [`RayCast::with_near_field`], pairs close against their size get the exact
+//! area-to-area factor instead ([`super::nearfield`]).
 //!
 //! Parameters: `samples` — rays per element pair, a perfect square m² (1..=1024,
 //! default 16); `seed` — jitter seed.
 
 use super::analytic::point_to_polygon;
 use super::FormFactor;
-use crate::accel::{Bvh, Ray};
+use crate::accel::Bvh;
 use crate::error::{Error, ErrorKind, Result};
 use crate::geometry::polygon::clip_to_halfspace;
 use crate::geometry::{ElementId, Mesh};
-use crate::math::{SplitMix64, Vec3};
+use crate::math::{mix64, Vec3};
+use crate::viewfactor::pair::{Poly, Visibility};
+use crate::viewfactor::VisibilityOptions;
+
+/// Standard error of a pair's sampled visible fraction at which its rays stop.
+pub const VISIBILITY_ERROR: f64 = 0.01;
+/// Most visibility rays per pair.
+pub const VISIBILITY_MAX_RAYS: usize = 256;
 
 /// Ray-cast form factors over a mesh.
 pub struct RayCast<'a> {
     mesh: &'a Mesh,
     near: Option<super::nearfield::NearField<'a>>,
-    bvh: &'a Bvh,
-    tri_face: &'a [u32],
+    visibility: Visibility<'a>,
     samples: usize,
     strata: usize,
     seed: u64,
@@ -66,8 +76,18 @@ impl<'a> RayCast<'a> {
         Ok(RayCast {
             mesh,
             near: None,
-            bvh,
-            tri_face,
+            visibility: Visibility {
+                bvh,
+                tri_face,
+                polys: &[],
+                options: VisibilityOptions {
+                    strata,
+                    min_batches: 2,
+                    max_samples: VISIBILITY_MAX_RAYS.max(samples),
+                    target_error: VISIBILITY_ERROR,
+                },
+                seed,
+            },
             samples,
             strata,
             seed,
@@ -88,27 +108,6 @@ impl<'a> RayCast<'a> {
             .element_gauss_point(e, self.gauss[k % m], self.gauss[k / m])
     }
 
-    /// A point on element e from unit-square coordinates (uniform in area).
-    fn point_on(&self, e: usize, u: f64, v: f64) -> Vec3 {
-        // Elements are triangles or planar quads of a bilinear grid, close to
-        // parallelograms: bilinear sampling is uniform enough at element scale.
-        let (p, k) = self.mesh.element_points(ElementId(e as u32));
-        crate::geometry::polygon::point_at(&p[..k], u, v)
-    }
-
-    /// Jittered stratified sample k of m² in the unit square (k < m² stratified, beyond
-    /// that uniform).
-    fn stratum(m: usize, k: usize, rng: &mut SplitMix64) -> (f64, f64) {
-        if k >= m * m {
-            return (rng.next_f64(), rng.next_f64());
-        }
-        let (i, j) = (k % m, k / m);
-        (
-            (i as f64 + rng.next_f64()) / m as f64,
-            (j as f64 + rng.next_f64()) / m as f64,
-        )
-    }
-
     /// `F_ab` (a < b): exact for a near pair, else estimated from points on the smaller
     /// of the two and converted by reciprocity when that is b.
     fn pair(&self, a: usize, b: usize) -> f64 {
@@ -125,8 +124,8 @@ impl<'a> RayCast<'a> {
         }
     }
 
-    /// `F_ab ≈ Σ_k w_k F(x_k → b) V(x_k, y_k)` over `count` weighted points `point(k)` of
-    /// element a, with y_k stratified on b.
+    /// `F_ab ≈ Σ_k w_k F(x_k → b) · V_ab` over `count` weighted points `point(k)` of
+    /// element a, with V_ab the kernel-weighted visible fraction of the pair.
     fn pair_at(
         &self,
         a: usize,
@@ -152,21 +151,9 @@ impl<'a> RayCast<'a> {
         {
             return 0.0;
         }
-        let mut rng = SplitMix64(
-            self.seed
-                ^ (a as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
-                ^ (b as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F),
-        );
-        let s = count.max(1);
-        let my = ((s as f64).sqrt().floor() as usize).max(1);
-        // y samples use the strata in a shuffled order so x_k and y_k are not correlated.
-        let offset = (rng.next_u64() % s as u64) as usize;
         let mut clipped = Vec::with_capacity(8);
-        let mut sum = 0.0;
-        let skip = |t: u32| {
-            let f = self.tri_face[t as usize];
-            f == fa.0 || f == fb.0
-        };
+        // The unoccluded factor by the exact kernel at every point.
+        let mut unoccluded = 0.0;
         for k in 0..count {
             let (x, w) = point(k);
             if (x - pb[0]).dot(nb) <= 0.0 {
@@ -177,20 +164,22 @@ impl<'a> RayCast<'a> {
                 continue;
             }
             let f = w * point_to_polygon(x, na, &clipped);
-            if f <= 0.0 {
-                continue;
-            }
-            let (u2, v2) = Self::stratum(my, (k * 7 + offset) % s, &mut rng);
-            let y = self.point_on(b, u2, v2);
-            let ray = Ray {
-                origin: x,
-                direction: y - x,
-            };
-            if !self.bvh.occluded(&ray, 1e-9, 1.0 - 1e-9, skip) {
-                sum += f;
+            if f > 0.0 {
+                unoccluded += f;
             }
         }
-        sum
+        if !(unoccluded > 0.0) {
+            return 0.0;
+        }
+        // Times the kernel-weighted visible fraction, sampled in batches of `samples`
+        // ray pairs until its standard error is below VISIBILITY_ERROR (none where nothing
+        // lies in the box around both elements).
+        let (qa, qb) = (Poly::new(&pa[..ka]), Poly::new(&pb[..kb]));
+        let key = mix64(self.seed ^ ((a as u64) << 32) ^ b as u64);
+        let (v, _, _) = self
+            .visibility
+            .between(&qa, fa.index(), &qb, fb.index(), key);
+        unoccluded * v
     }
 }
 

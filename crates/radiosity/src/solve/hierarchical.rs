@@ -78,7 +78,9 @@ pub struct HierarchicalConfig {
     /// below what the refinement threshold lets a link get wrong).
     pub tolerance: f64,
     /// Visibility rays per element-to-element link: a batch is `strata²` rays; see
-    /// [`VisibilityOptions`].
+    /// [`VisibilityOptions`]. Default: batches of 9 until the standard error is 0.015, at
+    /// most 144 (with batches of 4 to 0.02, at most 64, a closed furnished room let 0.31 %
+    /// of its power escape, the ratio estimator's bias; 0.13 % now).
     pub visibility: VisibilityOptions,
     /// Visibility rays per link with a cluster on either side (16).
     pub cluster_rays: usize,
@@ -98,10 +100,10 @@ impl HierarchicalConfig {
             min_size,
             tolerance: 1e-3,
             visibility: VisibilityOptions {
-                strata: 2,
+                strata: 3,
                 min_batches: 2,
-                max_samples: 64,
-                target_error: 0.02,
+                max_samples: 144,
+                target_error: 0.015,
             },
             cluster_rays: 16,
             seed: 1,
@@ -111,6 +113,10 @@ impl HierarchicalConfig {
 
 /// Default refinement threshold as a fraction of the scene's mean emitted exitance.
 pub const DEFAULT_THRESHOLD: f64 = 1e-3;
+
+/// A leaf's row sum may exceed 1 by this before the links that credit it are split
+/// ([`Hierarchical::refine_all`]).
+pub const ROW_SUM_SLACK: f64 = 1e-3;
 
 /// Most faces in a leaf cluster.
 pub const CLUSTER_LEAF: usize = 4;
@@ -894,13 +900,82 @@ impl<'a> Hierarchical<'a> {
         (s, swv / sw)
     }
 
-    /// Re-test every link with the current radiosity; true if any was refined.
+    /// Leaves whose row sum exceeds 1 + [`ROW_SUM_SLACK`] (credited with more than they
+    /// can see) and all their ancestors, elements and clusters.
+    fn over_credited(&self) -> Vec<bool> {
+        let rs = self.row_sums();
+        let n = self.nodes.len();
+        let mut parent = vec![NONE; n];
+        for (i, nd) in self.nodes.iter().enumerate() {
+            for k in nd.first..nd.first + nd.count {
+                parent[self.kids[k as usize] as usize] = i as u32;
+            }
+        }
+        let mut over = vec![false; n];
+        for (i, &r) in rs.iter().enumerate().take(n) {
+            if self.nodes[i].is_leaf() && r > 1.0 + ROW_SUM_SLACK {
+                let mut j = i as u32;
+                while j != NONE && !over[j as usize] {
+                    over[j as usize] = true;
+                    j = parent[j as usize];
+                }
+            }
+        }
+        over
+    }
+
+    /// Split node `s` and refine its children against `other`; false if it cannot be
+    /// split.
+    fn split_side(&mut self, s: u32, other: u32, out: &mut Vec<Pending>) -> bool {
+        if !self.splittable(s) {
+            return false;
+        }
+        self.split(s);
+        let nd = &self.nodes[s as usize];
+        for k in nd.first..nd.first + nd.count {
+            let c = self.kids[k as usize];
+            self.refine_pair(c, other, out);
+        }
+        true
+    }
+
+    /// Re-test every link with the current radiosity; true if any was refined. Links that
+    /// credit a leaf with more than it can see — a row sum above 1 + [`ROW_SUM_SLACK`] —
+    /// through an ancestor element's average factor are split on that side whatever they
+    /// carry, so that the leaf gets its own factors.
     fn refine_all(&mut self) -> bool {
+        let over = self.over_credited();
         let old = std::mem::take(&mut self.links);
         let mut kept = Vec::with_capacity(old.len());
         let mut pending = Vec::new();
         let mut changed = false;
         for l in old {
+            let (oa, ob) = (over[l.a as usize], over[l.b as usize]);
+            if oa || ob {
+                let (la, lb) = (
+                    self.nodes[l.a as usize].is_leaf(),
+                    self.nodes[l.b as usize].is_leaf(),
+                );
+                let (ca, cb) = (
+                    self.nodes[l.a as usize].is_cluster(),
+                    self.nodes[l.b as usize].is_cluster(),
+                );
+                // Only an element's average is split here: what a cluster spreads over its
+                // members by projected area is the clustering's approximation, and
+                // splitting every cluster link that over-credits a member would undo the
+                // clustering (n² links).
+                let split = if oa && !la && !ca {
+                    self.split_side(l.a, l.b, &mut pending)
+                } else if ob && !lb && !cb {
+                    self.split_side(l.b, l.a, &mut pending)
+                } else {
+                    false
+                };
+                if split {
+                    changed = true;
+                    continue;
+                }
+            }
             let (na, nb) = (&self.nodes[l.a as usize], &self.nodes[l.b as usize]);
             let (s, variation) = if na.is_cluster() || nb.is_cluster() {
                 // The rule that made it, not its own Monte Carlo factor or visible
