@@ -196,11 +196,12 @@ pub struct SolveOptions {
     #[arg(long, value_enum)]
     pub form_factors: Option<FormFactorArg>,
     /// Hemicube resolution: pixels across the top face (even; cost grows as N²)
-    /// [default: 64].
+    /// [default: 64; 32 for a render with the final gather].
     #[arg(long, value_name = "N")]
     pub hemicube_res: Option<usize>,
     /// Hemicubes per element along each axis: M×M hemicubes at Gauss points of the
-    /// element (weighted), rather than one at its centroid (1) [default: 2].
+    /// element (weighted), rather than one at its centroid (1) [default: 2; 1 for a render
+    /// with the final gather].
     #[arg(long, value_name = "M")]
     pub hemicubes_per_axis: Option<usize>,
     /// Near field (hemicube and ray casting): element pairs whose centroids are closer
@@ -354,9 +355,14 @@ pub struct RenderArgs {
     pub renderer: Renderer,
     /// Ray tracer: gather one bounce per pixel from the solution (direct light from every
     /// emitter by exact form factors and shadow rays, the rest from the solution), which
-    /// resolves shadows and the light's falloff per pixel instead of per element.
-    #[arg(long)]
+    /// resolves shadows and the light's falloff per pixel instead of per element. The
+    /// default for the ray tracer; given with --renderer raster it is an error.
+    #[arg(long, overrides_with = "no_final_gather")]
     pub final_gather: bool,
+    /// Ray tracer: shade with the solution's interpolated radiosity alone (no final
+    /// gather): faster, with shadows and highlights no sharper than the elements.
+    #[arg(long)]
+    pub no_final_gather: bool,
     /// Final gather: shadow rays per emitting face, per axis (N×N).
     #[arg(long, value_name = "N", default_value_t = 4)]
     pub shadow_samples: usize,

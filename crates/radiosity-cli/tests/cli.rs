@@ -735,8 +735,19 @@ fn solve_save_then_render_without_solving() {
     assert!(c.total() > 0.0);
     assert!(b.rgb != c.rgb, "another eye should give another picture");
 
-    // The same solve done again renders to the same pixels as the saved solution.
-    let mut args = vec!["render", "--elements", "300", "-o", "direct.exr"];
+    // The same solve done again renders to the same pixels as the saved solution (with
+    // `solve`'s hemicubes: a render's own solve defaults to coarser ones for the gather).
+    let mut args = vec![
+        "render",
+        "--elements",
+        "300",
+        "--hemicube-res",
+        "64",
+        "--hemicubes-per-axis",
+        "2",
+        "-o",
+        "direct.exr",
+    ];
     args.extend_from_slice(&small);
     radiosity(&dir, &args).assert_ok();
     let direct = decode_exr(&dir.join("direct.exr"));

@@ -14,6 +14,11 @@ use radiosity_io::image::{encode, ImageFormat};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+/// Hemicube resolution of a solve for a render with the final gather (unless given).
+pub const RENDER_HEMICUBE_RES: usize = 32;
+/// Hemicubes per element axis of a solve for a render with the final gather.
+pub const RENDER_HEMICUBES_PER_AXIS: usize = 1;
+
 fn default_output(args: &RenderArgs) -> PathBuf {
     match &args.scene.scene {
         None => PathBuf::from("cornell.png"),
@@ -108,6 +113,10 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         );
     }
     let rep = Reporter::new(false);
+    if args.final_gather && args.renderer == Renderer::Raster {
+        bail!("--final-gather needs --renderer raytrace");
+    }
+    let final_gather = args.renderer == Renderer::Raytrace && !args.no_final_gather;
 
     // Either a saved solution, or a solve now. The camera is checked before any solving.
     let (scene, mesh, solution, views, bounce_terms): Loaded = if let Some(sol) = &args.solution {
@@ -121,7 +130,19 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     } else {
         let (desc, scene, file) = load_scene(&args.scene, &rep)?;
         let views = views(args, &scene, desc.metres_per_unit, &out)?;
-        let s = solve_loaded(desc, scene, &file, &args.solve, &rep)?;
+        let mut opts = args.solve.clone();
+        if final_gather {
+            // The final gather recomputes the direct light per pixel and gathers the
+            // indirect at every vertex, so the solve's hemicubes can be coarse: one per
+            // element at 32² pixels unless asked otherwise (validation/README.md).
+            if opts.hemicube_res.is_none() && file.hemicube_res.is_none() {
+                opts.hemicube_res = Some(RENDER_HEMICUBE_RES);
+            }
+            if opts.hemicubes_per_axis.is_none() && file.hemicubes_per_axis.is_none() {
+                opts.hemicubes_per_axis = Some(RENDER_HEMICUBES_PER_AXIS);
+            }
+        }
+        let s = solve_loaded(desc, scene, &file, &opts, &rep)?;
         let mut terms = Vec::new();
         if args.bounces {
             let Some(m) = &s.outcome.matrix else {
@@ -141,10 +162,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     };
 
     let t = Instant::now();
-    if args.final_gather && args.renderer == Renderer::Raster {
-        bail!("--final-gather needs --renderer raytrace");
-    }
-    let shading = if args.final_gather {
+    let shading = if final_gather {
         Shading::FinalGather(GatherSettings {
             shadow_samples: args.shadow_samples,
             indirect_samples: args.indirect_samples,
@@ -201,7 +219,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             settings.samples,
             settings.samples,
             match args.renderer {
-                Renderer::Raytrace if args.final_gather => "ray traced with final gather",
+                Renderer::Raytrace if final_gather => "ray traced with final gather",
                 Renderer::Raytrace => "ray traced",
                 Renderer::Raster => "rasterized",
             },

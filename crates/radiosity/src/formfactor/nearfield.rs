@@ -28,7 +28,7 @@ pub const VISIBILITY_ERROR: f64 = 0.01;
 /// Most visibility rays per near pair.
 pub const VISIBILITY_MAX_RAYS: usize = 256;
 /// The default near-field distance factor k (pairs closer than k × the sum of their
-/// radii): chosen on the validation suite (docs/validation.md).
+/// radii): chosen on the validation suite (validation/README.md).
 pub const DEFAULT_K: f64 = 1.5;
 
 /// Near pairs of a mesh and their exact factors.

@@ -138,6 +138,28 @@ const MAX_DEPTH: usize = 8;
 const MAX_BACK: f64 = 0.25;
 /// Key of a ray that hits the back of a one-sided face (black).
 const BACK: u32 = u32::MAX - 1;
+/// Scenes of more faces than this gather the indirect irradiance at vertices by rays
+/// ([`GATHER_RAYS`] each, when a pixel first needs the vertex) instead of by a hemicube
+/// at every vertex up front, whose cost grows with the number of faces.
+pub const GATHER_HEMICUBE_FACES: usize = 2000;
+/// Rays per vertex of the ray gather (a square).
+pub const GATHER_RAYS: usize = 256;
+/// Relative spread of the unoccluded direct irradiance over a pixel's hit points beyond
+/// which its direct term is averaged over the points rather than taken at their mean.
+const AREA_SPREAD: f64 = 0.02;
+/// At most this many points per face and pixel for that average.
+const AREA_POINTS: usize = 9;
+
+/// The final gather's indirect irradiance at mesh vertices.
+enum VertexIndirect {
+    /// Every vertex's, by hemicubes.
+    Eager(Vec<(Rgb, bool)>),
+    /// Each vertex's by rays when first needed, from the elements' `B − E` (W/m²).
+    Lazy {
+        reflected: Vec<Rgb>,
+        cache: Vec<std::sync::OnceLock<(Rgb, bool)>>,
+    },
+}
 
 struct Emitter {
     face: u32,
@@ -159,8 +181,10 @@ pub struct Tracer<'a> {
     /// Radiosity per mesh vertex, W/m².
     vertex_radiosity: Vec<Rgb>,
     /// Indirect irradiance per mesh vertex, W/m² (final gather without indirect rays),
-    /// and whether the vertex is valid (not buried under or inside an object).
-    vertex_indirect: Vec<(Rgb, bool)>,
+    /// and whether the vertex is valid (not buried under or inside an object): gathered
+    /// by hemicubes for all vertices up front, or by rays for each vertex the first time
+    /// a pixel needs it (scenes of many faces).
+    vertex_indirect: VertexIndirect,
     shading: Shading,
 }
 
@@ -221,12 +245,21 @@ impl<'a> Tracer<'a> {
             twin,
             emitters,
             vertex_radiosity,
-            vertex_indirect: Vec::new(),
+            vertex_indirect: VertexIndirect::Eager(Vec::new()),
             shading,
         };
         if let Shading::FinalGather(gs) = shading {
             if gs.indirect_samples == 0 {
-                tracer.vertex_indirect = tracer.vertex_gather(solution, gs.hemicube_resolution)?;
+                tracer.vertex_indirect = if g.faces.len() <= GATHER_HEMICUBE_FACES {
+                    VertexIndirect::Eager(tracer.vertex_gather(solution, gs.hemicube_resolution)?)
+                } else {
+                    VertexIndirect::Lazy {
+                        reflected: tracer.reflected(solution),
+                        cache: (0..mesh.vertices.len())
+                            .map(|_| std::sync::OnceLock::new())
+                            .collect(),
+                    }
+                };
             }
         }
         Ok(tracer)
@@ -242,12 +275,7 @@ impl<'a> Tracer<'a> {
             self.mesh,
             resolution,
         )?;
-        let reflected: Vec<Rgb> = solution
-            .radiosity
-            .iter()
-            .zip(&self.mesh.element_face)
-            .map(|(&b, &f)| (b - self.scene.face_emission(f)).map(|c| c.max(0.0)))
-            .collect();
+        let reflected = self.reflected(solution);
         let nv = self.mesh.vertices.len();
         let one = |v: usize| {
             // A hair inside an element that uses the vertex: at a concave edge the
@@ -282,6 +310,66 @@ impl<'a> Tracer<'a> {
         #[cfg(not(feature = "parallel"))]
         let out: Vec<(Rgb, bool)> = (0..nv).map(one).collect();
         Ok(out)
+    }
+
+    /// The reflected exitance `B − E` of every element, W/m².
+    fn reflected(&self, solution: &Solution) -> Vec<Rgb> {
+        solution
+            .radiosity
+            .iter()
+            .zip(&self.mesh.element_face)
+            .map(|(&b, &f)| (b - self.scene.face_emission(f)).map(|c| c.max(0.0)))
+            .collect()
+    }
+
+    /// The indirect irradiance at mesh vertex `v` (W/m²) and whether it is valid.
+    fn vertex_indirect(&self, v: usize) -> (Rgb, bool) {
+        match &self.vertex_indirect {
+            VertexIndirect::Eager(all) => all[v],
+            VertexIndirect::Lazy { reflected, cache } => {
+                *cache[v].get_or_init(|| self.vertex_gather_rays(v, reflected))
+            }
+        }
+    }
+
+    /// [`Tracer::vertex_gather`] for one vertex by rays instead of a hemicube: the mean
+    /// of `B − E` of the elements that [`GATHER_RAYS`] cosine-weighted, stratified rays
+    /// from just inside an element using the vertex hit first (the irradiance, since
+    /// `H = ∫ (B/π) cos θ dω`); the vertex is buried where more than [`MAX_BACK`] of them
+    /// see backs.
+    fn vertex_gather_rays(&self, v: usize, reflected: &[Rgb]) -> (Rgb, bool) {
+        let x = self.mesh.vertices[v];
+        let side = (GATHER_RAYS as f64).sqrt() as usize;
+        let mut last = (Rgb::ZERO, false);
+        for &e in self.mesh.vertex_element_ids(v) {
+            let e = e as usize;
+            let f = self.mesh.element_face[e].0;
+            let n = self.mesh.element_normal[e];
+            let p = x + (self.mesh.element_centroid[e] - x) * 1e-4;
+            let (t, b) = basis(n);
+            let (mut sum, mut back) = (Rgb::ZERO, 0usize);
+            for k in 0..side * side {
+                let r = mix64((v as u64) << 20 ^ k as u64 ^ 0x7F4A_7C15);
+                let u = ((k % side) as f64 + unit(r)) / side as f64;
+                let w = ((k / side) as f64 + unit(mix64(r))) / side as f64;
+                let (sr, phi) = (u.sqrt(), 2.0 * PI * w);
+                let d = t * (sr * phi.cos()) + b * (sr * phi.sin()) + n * (1.0 - u).max(0.0).sqrt();
+                match self.hit(&Ray::new(p, d), f) {
+                    (key, y) if key < BACK => {
+                        let el = self.mesh.element_at(FaceId(key), y);
+                        sum += reflected[el.index()];
+                    }
+                    (BACK, _) => back += 1,
+                    _ => {}
+                }
+            }
+            let k = (side * side) as f64;
+            last = (sum / k, back as f64 / k <= MAX_BACK);
+            if last.1 {
+                break;
+            }
+        }
+        last
     }
 
     /// Skip rule for rays leaving face `f` (and its twin).
@@ -425,28 +513,17 @@ impl<'a> Tracer<'a> {
         interpolate(self.mesh, &self.vertex_radiosity, f, x)
     }
 
-    /// Direct irradiance at `x` on face `f` from the emitting faces, W/m².
-    fn direct(&self, f: u32, x: Vec3, k: usize, seed: u64) -> Rgb {
-        let g = self.scene.geometry();
-        let n = g.faces[f as usize].normal;
+    /// Direct irradiance at `x` on face `f` from the emitting faces, W/m², and whether
+    /// any emitter is partly hidden from `x` (a penumbra, where the value changes fast).
+    fn direct(&self, f: u32, x: Vec3, k: usize, seed: u64) -> (Rgb, bool) {
+        let n = self.scene.geometry().faces[f as usize].normal;
         let mut clipped = Vec::with_capacity(8);
         let mut h = Rgb::ZERO;
+        let mut partial = false;
         for (ei, em) in self.emitters.iter().enumerate() {
-            if em.face == f || em.face == self.twin[f as usize] {
+            let Some(ff) = self.unoccluded_factor(f, n, x, em, &mut clipped) else {
                 continue;
-            }
-            // Emitters radiate from their front only.
-            if (x - em.points[0]).dot(em.normal) <= 0.0 {
-                continue;
-            }
-            clip_to_halfspace(&em.points, x, n, &mut clipped);
-            if clipped.len() < 3 {
-                continue;
-            }
-            let ff = crate::formfactor::analytic::point_to_polygon(x, n, &clipped);
-            if !(ff > 0.0) {
-                continue;
-            }
+            };
             let points = (0..k * k).map(|s| {
                 let (i, j) = (s / k, s % k);
                 let r = mix64(seed ^ ((ei as u64) << 40) ^ ((i * k + j) as u64) << 20);
@@ -458,9 +535,48 @@ impl<'a> Tracer<'a> {
                 self.bvh
                     .weighted_visibility(x, n, em.normal, points, self.skips(f, em.face));
             let v = if wsum > 0.0 { vis / wsum } else { 1.0 };
+            partial |= v > 0.0 && v < 1.0;
             h += em.exitance * (ff * v);
         }
-        h
+        (h, partial)
+    }
+
+    /// The exact point-to-polygon factor from `x` (normal `n`) on face `f` to emitter
+    /// `em`, ignoring occlusion; `None` where `em` cannot light `x`.
+    fn unoccluded_factor(
+        &self,
+        f: u32,
+        n: Vec3,
+        x: Vec3,
+        em: &Emitter,
+        clipped: &mut Vec<Vec3>,
+    ) -> Option<f64> {
+        if em.face == f || em.face == self.twin[f as usize] {
+            return None;
+        }
+        // Emitters radiate from their front only.
+        if (x - em.points[0]).dot(em.normal) <= 0.0 {
+            return None;
+        }
+        clip_to_halfspace(&em.points, x, n, clipped);
+        if clipped.len() < 3 {
+            return None;
+        }
+        let ff = crate::formfactor::analytic::point_to_polygon(x, n, clipped);
+        (ff > 0.0).then_some(ff)
+    }
+
+    /// Unoccluded direct irradiance at `x` on face `f`, summed over channels, W/m².
+    fn unoccluded(&self, f: u32, x: Vec3) -> f64 {
+        let n = self.scene.geometry().faces[f as usize].normal;
+        let mut clipped = Vec::with_capacity(8);
+        self.emitters
+            .iter()
+            .filter_map(|em| {
+                self.unoccluded_factor(f, n, x, em, &mut clipped)
+                    .map(|ff| em.exitance.sum() * ff)
+            })
+            .sum()
     }
 
     /// Indirect irradiance at `x` on face `f`, W/m².
@@ -474,7 +590,7 @@ impl<'a> Tracer<'a> {
             for k in 0..4 {
                 let w = loc.weights[k];
                 if w != 0.0 {
-                    let (h, valid) = self.vertex_indirect[loc.vertices[k] as usize];
+                    let (h, valid) = self.vertex_indirect(loc.vertices[k] as usize);
                     all += h * w;
                     if valid {
                         sum += h * w;
@@ -505,14 +621,53 @@ impl<'a> Tracer<'a> {
 
     /// Radiance leaving the front of face `f` at `x`, W/(m² sr).
     fn shade(&self, f: u32, x: Vec3, seed: u64) -> Rgb {
+        self.shade_area(f, &[x], seed)
+    }
+
+    /// Mean radiance leaving the front of face `f` over the part of a pixel where its
+    /// rays hit `points` (all on `f`), W/(m² sr).
+    ///
+    /// Shaded once at their mean, except for the final gather's direct term where it
+    /// changes fast across the pixel: in a penumbra (an emitter partly hidden from the
+    /// mean point) or where the unoccluded direct irradiance at the points spreads by more
+    /// than [`AREA_SPREAD`] of the pixel's irradiance (beside a light, along the strip a
+    /// cove throws on a ceiling). There the direct term is averaged over up to
+    /// [`AREA_POINTS`] of the points, as the box filter averages radiance over the pixel.
+    /// The indirect term is smooth (interpolated from the mesh) and is taken at the mean.
+    fn shade_area(&self, f: u32, points: &[Vec3], seed: u64) -> Rgb {
+        let x = points.iter().fold(Vec3::ZERO, |a, &p| a + p) / points.len() as f64;
         match self.shading {
             Shading::Smooth => self.radiosity_at(f, x) / PI,
             Shading::FinalGather(gs) => {
-                let h = self.direct(f, x, gs.shadow_samples, seed)
-                    + self.indirect(f, x, gs.indirect_samples, seed);
-                (self.scene.face_emission(FaceId(f))
-                    + self.scene.face_reflectance(FaceId(f)).mul_rgb(h))
-                    / PI
+                let rho = self.scene.face_reflectance(FaceId(f));
+                let mut h = self.indirect(f, x, gs.indirect_samples, seed);
+                if !rho.is_zero() {
+                    let (mut direct, partial) = self.direct(f, x, gs.shadow_samples, seed);
+                    if points.len() > 1 {
+                        let step = points.len().div_ceil(AREA_POINTS);
+                        let sample: Vec<Vec3> = points.iter().copied().step_by(step).collect();
+                        let refine = partial || {
+                            let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+                            for &p in &sample {
+                                let e = self.unoccluded(f, p);
+                                lo = lo.min(e);
+                                hi = hi.max(e);
+                            }
+                            hi - lo > AREA_SPREAD * (direct.sum() + h.sum())
+                        };
+                        if refine {
+                            direct = Rgb::ZERO;
+                            for (i, &p) in sample.iter().enumerate() {
+                                direct += self
+                                    .direct(f, p, gs.shadow_samples, mix64(seed ^ (i as u64 + 1)))
+                                    .0;
+                            }
+                            direct = direct / sample.len() as f64;
+                        }
+                    }
+                    h += direct;
+                }
+                (self.scene.face_emission(FaceId(f)) + rho.mul_rgb(h)) / PI
             }
         }
     }
@@ -539,19 +694,41 @@ impl<'a> Tracer<'a> {
             height: h as f64,
         };
         let projected = self.project_emitters(&view);
-        let row = |(py, out): (usize, &mut [Rgb])| {
+        // What the rays through the pixel corners hit (shared by neighbouring pixels):
+        // with the grid inside, an edge is missed only by slivers under a third of a pixel.
+        let mut corners = vec![NONE; (w + 1) * (h + 1)];
+        let corner_row = |(py, out): (usize, &mut [u32])| {
             for (px, o) in out.iter_mut().enumerate() {
-                *o = self.pixel(&view, &projected, settings, px, py);
+                *o = self.hit(&view.ray(px as f64, py as f64), NONE).0;
             }
         };
         let mut pixels = vec![Rgb::ZERO; w * h];
         #[cfg(feature = "parallel")]
         {
             use rayon::prelude::*;
+            corners
+                .par_chunks_mut(w + 1)
+                .enumerate()
+                .for_each(corner_row);
+            let corners_ref = &corners;
+            let row = |(py, out): (usize, &mut [Rgb])| {
+                for (px, o) in out.iter_mut().enumerate() {
+                    *o = self.pixel(&view, &projected, corners_ref, settings, px, py);
+                }
+            };
             pixels.par_chunks_mut(w).enumerate().for_each(row);
         }
         #[cfg(not(feature = "parallel"))]
-        pixels.chunks_mut(w).enumerate().for_each(row);
+        {
+            corners.chunks_mut(w + 1).enumerate().for_each(corner_row);
+            let corners_ref = &corners;
+            let row = |(py, out): (usize, &mut [Rgb])| {
+                for (px, o) in out.iter_mut().enumerate() {
+                    *o = self.pixel(&view, &projected, corners_ref, settings, px, py);
+                }
+            };
+            pixels.chunks_mut(w).enumerate().for_each(row);
+        }
         Image {
             width: w,
             height: h,
@@ -612,6 +789,7 @@ impl<'a> Tracer<'a> {
         &self,
         view: &View,
         projected: &[Projected],
+        corners: &[u32],
         settings: &TraceSettings,
         px: usize,
         py: usize,
@@ -639,7 +817,7 @@ impl<'a> Tracer<'a> {
         let s = settings.image.samples;
         if !edge {
             let mut first = NONE;
-            let mut sum = Vec3::ZERO;
+            let mut points = Vec::with_capacity(s * s);
             let mut same = true;
             for k in 0..s * s {
                 let (sx, sy) = grid_point(px, py, k, s);
@@ -650,8 +828,17 @@ impl<'a> Tracer<'a> {
                     same = false;
                     break;
                 }
-                sum += p;
+                points.push(p);
             }
+            let stride = settings.image.width + 1;
+            same &= [
+                py * stride + px,
+                py * stride + px + 1,
+                (py + 1) * stride + px,
+                (py + 1) * stride + px + 1,
+            ]
+            .iter()
+            .all(|&c| corners[c] == first);
             if same {
                 if self.is_specular(first) {
                     let mut acc = Rgb::ZERO;
@@ -661,7 +848,11 @@ impl<'a> Tracer<'a> {
                     }
                     return acc / (s * s) as f64;
                 }
-                return self.shade_key(first, sum / (s * s) as f64, seed);
+                return if first >= BACK {
+                    Rgb::ZERO
+                } else {
+                    self.shade_area(first, &points, seed)
+                };
             }
         }
         // Edge pixel: finer samples, one shading per face seen.
@@ -669,6 +860,7 @@ impl<'a> Tracer<'a> {
         let mut groups: Vec<(u32, usize, Vec3)> = Vec::new();
         let mut inside = vec![0usize; cover.len()];
         let mut keys = Vec::with_capacity(e * e);
+        let mut hits = Vec::with_capacity(e * e);
         for k in 0..e * e {
             let (sx, sy) = grid_point(px, py, k, e);
             for (c, &(i, _)) in cover.iter().enumerate() {
@@ -678,6 +870,7 @@ impl<'a> Tracer<'a> {
             }
             let (key, p) = self.hit(&view.ray(sx, sy), NONE);
             keys.push(key);
+            hits.push(p);
             match groups.iter_mut().find(|g| g.0 == key) {
                 Some(g) => {
                     g.1 += 1;
@@ -730,8 +923,16 @@ impl<'a> Tracer<'a> {
                         acc += self.trace(&ray, NONE, 0, 1.0, mix64(seed ^ k as u64));
                     }
                     acc / g.1 as f64
+                } else if g.0 >= BACK {
+                    Rgb::ZERO
                 } else {
-                    self.shade_key(g.0, g.2 / g.1 as f64, seed)
+                    let points: Vec<Vec3> = keys
+                        .iter()
+                        .zip(&hits)
+                        .filter(|(&key, _)| key == g.0)
+                        .map(|(_, &p)| p)
+                        .collect();
+                    self.shade_area(g.0, &points, seed)
                 };
                 value += v * w;
             }

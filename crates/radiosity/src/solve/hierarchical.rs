@@ -115,8 +115,10 @@ impl HierarchicalConfig {
 pub const DEFAULT_THRESHOLD: f64 = 1e-3;
 
 /// A leaf's row sum may exceed 1 by this before the links that credit it are split
-/// ([`Hierarchical::refine_all`]).
+/// ([`Hierarchical::refine_all`], in scenes of at most [`FORCED_FACES`] faces).
 pub const ROW_SUM_SLACK: f64 = 1e-3;
+/// Scenes of more faces than this are not refined for row sums.
+pub const FORCED_FACES: usize = 20_000;
 
 /// Most faces in a leaf cluster.
 pub const CLUSTER_LEAF: usize = 4;
@@ -944,7 +946,14 @@ impl<'a> Hierarchical<'a> {
     /// through an ancestor element's average factor are split on that side whatever they
     /// carry, so that the leaf gets its own factors.
     fn refine_all(&mut self) -> bool {
-        let over = self.over_credited();
+        // No splitting for row sums above FORCED_FACES faces: there most over-credit comes
+        // through clusters, which this does not split, and chasing the rest multiplied the
+        // links (builtin:interior:1: 15.5 M links, 896 s, row sums still up to 1.41).
+        let over = if self.n_faces <= FORCED_FACES {
+            self.over_credited()
+        } else {
+            vec![false; self.nodes.len()]
+        };
         let old = std::mem::take(&mut self.links);
         let mut kept = Vec::with_capacity(old.len());
         let mut pending = Vec::new();
