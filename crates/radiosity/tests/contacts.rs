@@ -395,3 +395,63 @@ fn the_self_check_fails_on_a_wrong_f_that_the_power_balance_passes() {
     let balance = energy_balance(&good.system, &solution, &rows);
     assert!(balance.check_error < 1e-3, "{balance:?}");
 }
+
+#[test]
+fn a_partition_standing_on_a_wall_does_not_let_interpolation_carry_light_through_it() {
+    // Two rooms side by side (x < 2 lit by a ceiling panel, x > 2 lit only through a gap
+    // at the front), separated by a partition (two one-sided quads back to back) that stands
+    // on the back wall, the floor and the ceiling along x = 2. The back wall is one quad:
+    // the contact splits it, and the interpolated radiosity of the dark side at the contact
+    // must come from the dark side alone (the thin_walls validation scene showed an 11 %
+    // image error from a bright seam there before the pieces were meshed apart).
+    let mut b = Builder::new();
+    let white = b.material(WHITE, Rgb::ZERO);
+    let light = b.material(WHITE, Rgb::splat(10.0));
+    b.room(white, Vec3::new(4.0, 2.0, 2.0));
+    b.object("room");
+    let (o, u, v) = (Vec3::new(2.0, 0.0, 0.0), Vec3::Z * 1.5, Vec3::Y * 2.0);
+    b.quad(white, o, v, u); // facing −x
+    b.quad(white, o, u, v); // facing +x
+    b.object("partition");
+    b.panel_down(light, Vec3::new(1.0, 1.99, 1.0), 0.25);
+    b.object("light");
+    let scene = b.build();
+    let config = Config {
+        mesh: MeshSettings::TargetElements(1500),
+        ..Config::default()
+    };
+    let out = solve(&scene, &config);
+    let m = &out.mesh;
+    let vertex = m.vertex_values(&out.solution.radiosity);
+    let mut checked = 0;
+    for (v, p) in m.vertices.iter().enumerate() {
+        if (p.x - 2.0).abs() > 1e-9 || p.z.abs() > 1e-9 || p.y <= 1e-6 || p.y >= 2.0 - 1e-6 {
+            continue; // only vertices on the contact line, inside the back wall
+        }
+        let els = m.vertex_element_ids(v);
+        if m.element_normal[els[0] as usize].z < 0.5 {
+            continue; // a vertex of the partition's own mesh
+        }
+        let side = |e: u32| m.element_centroid[e as usize].x > 2.0;
+        assert!(
+            els.iter().all(|&e| side(e) == side(els[0])),
+            "vertex {v} at {p:?} is shared by elements on both sides of the partition"
+        );
+        if side(els[0]) {
+            let own = els
+                .iter()
+                .map(|&e| out.solution.radiosity[e as usize].max_channel())
+                .fold(0.0, f64::max);
+            assert!(
+                vertex[v].max_channel() <= own * (1.0 + 1e-9),
+                "dark-side vertex {v}: {} W/m² above its elements' {own}",
+                vertex[v].max_channel()
+            );
+            checked += 1;
+        }
+    }
+    assert!(
+        checked >= 3,
+        "only {checked} dark-side vertices on the contact line"
+    );
+}

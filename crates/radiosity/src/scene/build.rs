@@ -23,6 +23,8 @@ struct Pending {
     covered: bool,
     /// Something touches its input face: the hidden test applies.
     touched: bool,
+    /// Its side of the input face's contact lines ([`super::conform::Piece::region`]).
+    region: u32,
 }
 
 /// Builds a scene; `solve_ready` asks for an emitter and splits faces at contacts
@@ -144,6 +146,7 @@ pub(super) fn build(desc: &SceneDesc, solve_ready: bool) -> Result<Scene> {
                     area,
                     covered: false,
                     touched: false,
+                    region: 0,
                 });
                 continue;
             }
@@ -179,6 +182,7 @@ pub(super) fn build(desc: &SceneDesc, solve_ready: bool) -> Result<Scene> {
                     area: a,
                     covered: false,
                     touched: false,
+                    region: 0,
                 });
             }
         }
@@ -213,8 +217,10 @@ pub(super) fn build(desc: &SceneDesc, solve_ready: bool) -> Result<Scene> {
     if !solve_ready {
         warnings.extend(overlap_warnings);
     }
+    let mut contact_edges = std::collections::HashSet::new();
     if solve_ready {
-        pending = split_at_contacts(&mut positions, pending, &face_sources, &mut warnings);
+        (pending, contact_edges) =
+            split_at_contacts(&mut positions, pending, &face_sources, &mut warnings);
     }
 
     // Two-sided materials: each side is its own face, the back with reversed winding.
@@ -256,7 +262,7 @@ pub(super) fn build(desc: &SceneDesc, solve_ready: bool) -> Result<Scene> {
         vec![false; all.len()]
     };
 
-    let surfaces = group_surfaces(&positions, &all);
+    let surfaces = group_surfaces(&positions, &all, &contact_edges);
     let mut faces = Vec::with_capacity(all.len());
     let mut face_material = Vec::with_capacity(all.len());
     let mut face_object = Vec::with_capacity(all.len());
@@ -329,7 +335,7 @@ fn split_at_contacts(
     pending: Vec<Pending>,
     sources: &[SourceLoc],
     warnings: &mut Vec<Warning>,
-) -> Vec<Pending> {
+) -> (Vec<Pending>, std::collections::HashSet<(u32, u32)>) {
     let inputs: Vec<super::conform::InFace> = pending
         .iter()
         .map(|p| super::conform::InFace {
@@ -381,6 +387,7 @@ fn split_at_contacts(
             out.push(Pending {
                 covered: pieces[0].covered,
                 touched,
+                region: 0,
                 ..p
             });
             continue;
@@ -405,11 +412,12 @@ fn split_at_contacts(
                 area,
                 covered: piece.covered,
                 touched,
+                region: piece.region,
                 ..p.clone()
             });
         }
     }
-    out
+    (out, split.contact_edges)
 }
 
 fn check_material(m: &super::desc::MaterialDesc) -> Result<()> {
@@ -518,8 +526,13 @@ pub(super) fn camera(c: &CameraDesc, scale: f64) -> Result<Camera> {
 }
 
 /// Group faces into surfaces: same object and material, same side, coplanar, and sharing
-/// an edge — or split from the same input polygon.
-fn group_surfaces(positions: &[Vec3], faces: &[(Pending, bool)]) -> (Vec<SurfaceId>, usize) {
+/// an edge that is not a contact line — or split from the same input polygon on the same
+/// side of its contact lines.
+fn group_surfaces(
+    positions: &[Vec3],
+    faces: &[(Pending, bool)],
+    contact_edges: &std::collections::HashSet<(u32, u32)>,
+) -> (Vec<SurfaceId>, usize) {
     let n = faces.len();
     let mut parent: Vec<usize> = (0..n).collect();
     fn find(p: &mut [usize], mut x: usize) -> usize {
@@ -530,7 +543,7 @@ fn group_surfaces(positions: &[Vec3], faces: &[(Pending, bool)]) -> (Vec<Surface
         x
     }
     let mut edge_owner: HashMap<(u32, u32, bool), usize> = HashMap::new();
-    let mut by_input: HashMap<(u32, bool), usize> = HashMap::new();
+    let mut by_input: HashMap<(u32, u32, bool), usize> = HashMap::new();
     for (i, (f, back)) in faces.iter().enumerate() {
         let join = |p: &mut Vec<usize>, j: usize| {
             let (a, b) = (find(p, i), find(p, j));
@@ -538,15 +551,18 @@ fn group_surfaces(positions: &[Vec3], faces: &[(Pending, bool)]) -> (Vec<Surface
                 p[a.max(b)] = a.min(b);
             }
         };
-        if let Some(&j) = by_input.get(&(f.input_face, *back)) {
+        if let Some(&j) = by_input.get(&(f.input_face, f.region, *back)) {
             join(&mut parent, j);
         } else {
-            by_input.insert((f.input_face, *back), i);
+            by_input.insert((f.input_face, f.region, *back), i);
         }
         let k = f.points.len();
         for e in 0..k {
             let (a, b) = (f.points[e], f.points[(e + 1) % k]);
             let key = (a.min(b), a.max(b), *back);
+            if contact_edges.contains(&(key.0, key.1)) {
+                continue;
+            }
             match edge_owner.get(&key) {
                 Some(&j) => {
                     let g = &faces[j].0;

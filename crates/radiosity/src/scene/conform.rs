@@ -40,9 +40,13 @@
 //! split that would leave a piece thinner than [`SLIVER_RATIO`] × the smaller diameter of
 //! the two faces is not made (the contact line is then within that distance of an existing edge, a
 //! negligible straddle). Pieces of more than four vertices are peeled into quads and
-//! triangles. Pieces of one face form one surface; where pieces meet with a T-junction
-//! their element grids do too (the mesh stays watertight since elements are located on
-//! the faces, which are unchanged in shape).
+//! triangles. Pieces of one face on the same side of its contact lines form one surface
+//! (their mesh vertices are shared and radiosity is interpolated across them); pieces
+//! separated by a contact line (a partition standing on a wall, a wall through a floor)
+//! are surfaces of their own, so that no vertex averages the light on both sides of what
+//! stands there. Where pieces meet with a T-junction their element grids do too (the mesh
+//! stays watertight since elements are located on the faces, which are unchanged in
+//! shape).
 //!
 //! # Hidden pieces
 //!
@@ -84,6 +88,11 @@ pub(super) struct Piece {
     pub points: Vec<u32>,
     /// Lies under a back-to-back face in its plane: hidden without a test.
     pub covered: bool,
+    /// Which side of the face's contact lines it lies on: pieces of one face with the same
+    /// region are joined by boundaries off every contact line (one surface, shared mesh
+    /// vertices); across a contact line (a wall standing on the face) light jumps, and the
+    /// pieces are meshed and interpolated apart.
+    pub region: u32,
 }
 
 /// What [`split`] made.
@@ -96,6 +105,8 @@ pub(super) struct Split {
     pub crossed_by: Vec<Option<u32>>,
     /// Per input face: splits not made there because they would have left a sliver.
     pub slivers: Vec<u32>,
+    /// Piece edges (vertex ids, smaller first) that lie on a contact line.
+    pub contact_edges: std::collections::HashSet<(u32, u32)>,
 }
 
 type P2 = [f64; 2];
@@ -512,6 +523,7 @@ pub(super) fn split(positions: &mut Vec<Vec3>, faces: &[InFace]) -> Split {
         touched: Vec::with_capacity(faces.len()),
         crossed_by: Vec::with_capacity(faces.len()),
         slivers: vec![0; faces.len()],
+        contact_edges: Default::default(),
     };
     for (i, (f, c)) in faces.iter().zip(found).enumerate() {
         out.touched.push(c.touched);
@@ -524,6 +536,7 @@ pub(super) fn split(positions: &mut Vec<Vec3>, faces: &[InFace]) -> Split {
             out.pieces.push(vec![Piece {
                 points: f.points.to_vec(),
                 covered,
+                region: 0,
             }]);
             continue;
         }
@@ -547,8 +560,20 @@ pub(super) fn split(positions: &mut Vec<Vec3>, faces: &[InFace]) -> Split {
                 })
             })
             .collect();
+        let on_contact = |x: P2| {
+            c.segments.iter().any(|&(a, b, e)| {
+                let d = sub2(b, a);
+                let len2 = d[0] * d[0] + d[1] * d[1];
+                let w = sub2(x, a);
+                let t = (w[0] * d[0] + w[1] * d[1]) / len2;
+                let off = cross2(d, w).abs() / len2.sqrt();
+                let slack = 0.25 * e / len2.sqrt();
+                off <= 0.25 * e && t >= -slack && t <= 1.0 + slack
+            })
+        };
+        let region = regions(&cells, fr.diameter, &on_contact);
         let mut pieces = Vec::new();
-        for cell in cells {
+        for (cell, region) in cells.into_iter().zip(region) {
             let corners: Vec<(u32, P2)> = cell
                 .corners
                 .iter()
@@ -568,15 +593,85 @@ pub(super) fn split(positions: &mut Vec<Vec3>, faces: &[InFace]) -> Split {
                 .iter()
                 .any(|cv| inside_convex(cv, centroid2(&pts2), 0.25 * eps));
             for part in peel(&corners, fr.diameter) {
+                let at = |v: u32| corners.iter().find(|c| c.0 == v).map(|c| c.1);
+                for k in 0..part.len() {
+                    let (a, b) = (part[k], part[(k + 1) % part.len()]);
+                    if let (Some(pa), Some(pb)) = (at(a), at(b)) {
+                        if on_contact(lerp2(pa, pb, 0.5)) {
+                            out.contact_edges.insert((a.min(b), a.max(b)));
+                        }
+                    }
+                }
                 pieces.push(Piece {
                     points: part,
                     covered,
+                    region,
                 });
             }
         }
         out.pieces.push(pieces);
     }
     out
+}
+
+/// Region labels of the cells of one face: cells are joined where their boundaries
+/// share a stretch whose midpoint is off every contact line (`on_contact`).
+fn regions(cells: &[Cell], diameter: f64, on_contact: &dyn Fn(P2) -> bool) -> Vec<u32> {
+    let n = cells.len();
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn find(p: &mut [usize], mut x: usize) -> usize {
+        while p[x] != x {
+            p[x] = p[p[x]];
+            x = p[x];
+        }
+        x
+    }
+    let tol = 1e-7 * diameter;
+    let edges = |c: &Cell| -> Vec<(P2, P2)> {
+        let k = c.corners.len();
+        (0..k)
+            .map(|e| (c.corners[e].1, c.corners[(e + 1) % k].1))
+            .collect()
+    };
+    let all: Vec<Vec<(P2, P2)>> = cells.iter().map(edges).collect();
+    for i in 0..n {
+        for j in i + 1..n {
+            let shared = all[i].iter().any(|&(p0, p1)| {
+                let d = sub2(p1, p0);
+                let len = (d[0] * d[0] + d[1] * d[1]).sqrt();
+                if len <= tol {
+                    return false;
+                }
+                all[j].iter().any(|&(q0, q1)| {
+                    let off = |q: P2| cross2(d, sub2(q, p0)).abs() / len;
+                    if off(q0) > tol || off(q1) > tol {
+                        return false;
+                    }
+                    let t = |q: P2| {
+                        let w = sub2(q, p0);
+                        (w[0] * d[0] + w[1] * d[1]) / (len * len)
+                    };
+                    let (a, b) = (t(q0).min(t(q1)), t(q0).max(t(q1)));
+                    let (lo, hi) = (a.max(0.0), b.min(1.0));
+                    (hi - lo) * len > tol && !on_contact(lerp2(p0, p1, 0.5 * (lo + hi)))
+                })
+            });
+            if shared {
+                let (a, b) = (find(&mut parent, i), find(&mut parent, j));
+                if a != b {
+                    parent[a.max(b)] = a.min(b);
+                }
+            }
+        }
+    }
+    let mut ids = HashMap::new();
+    (0..n)
+        .map(|i| {
+            let r = find(&mut parent, i);
+            let next = ids.len() as u32;
+            *ids.entry(r).or_insert(next)
+        })
+        .collect()
 }
 
 fn centroid2(p: &[P2]) -> P2 {
