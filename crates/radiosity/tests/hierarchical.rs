@@ -97,8 +97,9 @@ fn cornell_box_power_per_surface_matches_the_uniform_solution() {
         "per-surface power differs by {:.3} %",
         100.0 * worst
     );
-    // Energy balance: emitted = absorbed + escaped.
-    assert!(hr.energy.check_error < 1e-3, "{:?}", hr.energy);
+    // Closure by rays, independent of the links (the old emitted = absorbed + escaped
+    // balance is an identity of the solve: the residual, for links that are reciprocal).
+    assert_closes("cornell", &hr, HR_CLOSURE_LIMIT);
     // The box is open at the front: something escapes, and not more than was emitted.
     for c in 0..3 {
         assert!(hr.energy.undelivered.0[c] > 0.0, "{:?}", hr.energy);
@@ -119,6 +120,29 @@ fn cornell_box_power_per_surface_matches_the_uniform_solution() {
     );
 }
 
+/// The self-check's closure error (F's undelivered power against what escapes by rays)
+/// within `limit` plus three probe standard errors, in every channel.
+fn assert_closes(what: &str, o: &radiosity::pipeline::Outcome, limit: f64) {
+    let c = &o.self_check;
+    eprintln!(
+        "{what}: closure error {:?} (noise {:.1e})",
+        c.closure_error, c.probe_noise
+    );
+    for k in 0..3 {
+        assert!(
+            c.closure_error[k].abs() <= limit + 3.0 * c.probe_noise,
+            "{what}: closure error {:?} (probe noise {:.1e})",
+            c.closure_error,
+            c.probe_noise
+        );
+    }
+}
+
+/// The hierarchical solver's closure limit: its clusters spread what they receive by
+/// projected area, and 1.3e-3 of the power goes undelivered in a closed furnished room
+/// (tests/contacts.rs); the uniform methods are held to 1e-3.
+const HR_CLOSURE_LIMIT: f64 = 2e-3;
+
 /// Issue 5: the furnace (closed unit cube, E = 1 W/m², ρ = 0.5) gives B = E / (1 − ρ) =
 /// 2 W/m² at every element within 0.5 %, with a threshold of 1e-4 W/m² (a tenth of the
 /// default; a uniform radiosity is the worst case for a hierarchy, whose leaves inherit
@@ -137,7 +161,7 @@ fn furnace_holds_for_the_hierarchical_solver() {
     }
     eprintln!("furnace: {h:?}, worst |B/2 − 1| = {worst:.2e}");
     assert!(worst < 5e-3, "furnace off by {worst}");
-    assert!(o.energy.check_error < 1e-3, "{:?}", o.energy);
+    assert_closes("furnace", &o, HR_CLOSURE_LIMIT);
 }
 
 /// A fixed threshold for the scaling tests, W/m² (about 2e-3 of the Cornell box's mean
@@ -303,7 +327,10 @@ fn clusters_keep_links_linear_in_input_faces() {
             "{} links for {n} faces",
             h.links
         );
-        assert!(o.energy.check_error < 1e-3, "{:?}", o.energy);
+        // Many clustered faces lose more: 3.1e-3 at k = 8 and 7.8e-3 at k = 16 when this
+        // was written (a known gap: issue 12 asks for 1e-4 in closed scenes, which the
+        // uniform methods meet), the same loss as the escape bound below.
+        assert_closes(&format!("closed box k = {k}"), &o, 0.012);
         // Closed: what "escapes" (Σ A B (1 − Σ_j F_ij) over the leaves) is the clusters'
         // approximation (they spread what they receive by projected area, blind to each
         // member's position). Regression: when refinement passes re-tested cluster links

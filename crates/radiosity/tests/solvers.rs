@@ -1,5 +1,5 @@
 //! Physics of the solvers: the furnace, agreement with a direct solve, the Neumann series,
-//! energy balance, emitted power, progress reporting, the memory budget and determinism
+//! closure (the self-check), emitted power, progress reporting, the memory budget and determinism
 //! across thread counts.
 
 mod common;
@@ -14,8 +14,8 @@ use radiosity::solve::jacobi::Jacobi;
 use radiosity::solve::progressive::Progressive;
 use radiosity::solve::series::NeumannSeries;
 use radiosity::solve::{
-    energy_balance, make_solver, multiply, run, Progress, Solution, Solver, SolverKind,
-    StopCriteria, System, Transport,
+    make_solver, multiply, run, Progress, Solution, Solver, SolverKind, StopCriteria, System,
+    Transport,
 };
 use radiosity::{ErrorKind, Rgb};
 use std::time::Instant;
@@ -412,36 +412,66 @@ fn neumann_terms_are_powers_of_rho_f_and_jacobi_gives_the_partial_sums() {
 }
 
 // ---------------------------------------------------------------------------------------
-// 4. Energy balance
+// 4. Closure (the self-check), not the energy balance
 // ---------------------------------------------------------------------------------------
+//
+// emitted − absorbed − escaped, with "escaped" taken from F's own row sums, is an identity
+// of the solve (the residual for a reciprocal F, a signed reciprocity error for the
+// hemicube): a wrong F passes it. The self-check measures what escapes by rays instead,
+// independently of F, and compares (crates/radiosity/tests/contacts.rs shows it failing
+// on every row × 0.99, which the old balance passes).
+
+/// The self-check of `solution` on `mesh` with row sums `rows` (no stored reciprocity).
+fn self_check(
+    scene: &Scene,
+    mesh: &Mesh,
+    solution: &Solution,
+    rows: &[f64],
+    exact_rows: bool,
+) -> radiosity::selfcheck::SelfCheck {
+    let (tris, tri_face) = scene.triangles();
+    let bvh = radiosity::accel::Bvh::build(&tris);
+    radiosity::selfcheck::check(
+        scene, mesh, solution, rows, None, exact_rows, &bvh, &tri_face,
+    )
+}
+
+/// |closure error| within the limit plus three probe standard errors, in every channel.
+fn assert_closes(what: &str, c: &radiosity::selfcheck::SelfCheck, limit: f64) {
+    for k in 0..3 {
+        assert!(
+            c.closure_error[k].abs() <= limit + 3.0 * c.probe_noise,
+            "{what}: closure error {:?} (probe noise {:.1e}, limit {limit:.1e})",
+            c.closure_error,
+            c.probe_noise
+        );
+    }
+}
 
 #[test]
-fn energy_balances_with_the_pipeline_defaults() {
-    let t0 = Instant::now();
+fn the_default_solve_closes_on_the_cornell_box() {
     let config = Config::default();
     let out = pipeline::solve(&cornell_box(), &config, &Silent).unwrap();
-    let e = &out.energy;
+    let c = &out.self_check;
     eprintln!(
-        "defaults: n={}, {} sweeps, residual {:.3e}, emitted {:?}, absorbed {:?}, escaped {:?}, \
-         relative error {:.3e}, stats {:?}, timings {:?}, total {:?}",
+        "defaults: n={}, {} sweeps, residual {:.3e}, self-check {c:?}",
         out.mesh.len(),
         out.history.len(),
         final_residual(&out.history),
-        e.emitted,
-        e.absorbed,
-        e.undelivered,
-        e.check_error,
-        out.form_factor_stats,
-        out.timings,
-        t0.elapsed()
     );
     assert!(out.matrix_stored);
     assert!(final_residual(&out.history) < config.stop.tolerance);
-    assert!(e.check_error < 1e-3, "relative error {}", e.check_error);
+    assert_closes("defaults", c, radiosity::selfcheck::CLOSURE_LIMIT);
+    assert!(
+        c.row_sum_max <= radiosity::selfcheck::ROW_SUM_LIMIT_EXACT,
+        "{c:?}"
+    );
+    assert!(c.warnings.is_empty(), "{:?}", c.warnings);
 }
 
-/// Energy balance of every solver on one form factor method at ~1000 elements.
-fn energy_all_solvers(method: Method) {
+/// Every solver on one form factor method at ~1000 elements: converged, and closing as
+/// well as the method's F does (the solvers must not add to its closure error).
+fn closure_all_solvers(method: Method, limit: f64) {
     let t0 = Instant::now();
     let scene = cornell_box();
     let (mesh, system, f) = pipeline_matrix(&scene, MeshSettings::TargetElements(1000), method);
@@ -449,6 +479,7 @@ fn energy_all_solvers(method: Method) {
     let sums = f.row_sums();
     let st = f.stats(&system.area);
     eprintln!("{} n={}: {st:?}, F in {t_ff:?}", label(method), mesh.len());
+    let exact = matches!(method, Method::Hemicube { .. });
     let defaults = Config::default().stop;
     for kind in ALL_SOLVERS {
         let max = if kind == SolverKind::Progressive {
@@ -462,44 +493,46 @@ fn energy_all_solvers(method: Method) {
             Transport::Matrix(&f),
             stop(defaults.tolerance, max),
         );
-        let eb = energy_balance(&system, &sol, &sums);
+        let c = self_check(&scene, &mesh, &sol, &sums, exact);
         eprintln!(
-            "energy {} {}: {} steps, residual {:.3e}, relative error {:.3e} \
-             (emitted {:?}, absorbed {:?}, escaped {:?})",
+            "closure {} {}: {} steps, residual {:.3e}, closure error {:?} (noise {:.1e}), \
+             row sums ≤ {:.6}",
             label(method),
             kind.name(),
             hist.len(),
             final_residual(&hist),
-            eb.check_error,
-            eb.emitted,
-            eb.absorbed,
-            eb.undelivered
+            c.closure_error,
+            c.probe_noise,
+            c.row_sum_max
         );
         assert!(final_residual(&hist) < defaults.tolerance);
-        assert!(
-            eb.check_error < 1e-2,
-            "{} {}: {}",
-            label(method),
-            kind.name(),
-            eb.check_error
-        );
+        assert_closes(&format!("{} {}", label(method), kind.name()), &c, limit);
+        let row_limit = if exact {
+            radiosity::selfcheck::ROW_SUM_LIMIT_EXACT
+        } else {
+            radiosity::selfcheck::ROW_SUM_LIMIT
+        };
+        assert!(c.row_sum_max <= row_limit, "{c:?}");
     }
-    eprintln!("energy {} took {:?}", label(method), t0.elapsed());
+    eprintln!("closure {} took {:?}", label(method), t0.elapsed());
 }
 
 #[test]
-fn energy_balances_for_every_solver_hemicube() {
-    energy_all_solvers(hemicube());
+fn every_solver_closes_hemicube() {
+    closure_all_solvers(hemicube(), radiosity::selfcheck::CLOSURE_LIMIT);
 }
 
 #[test]
-fn energy_balances_for_every_solver_hemicube_with_near_field() {
-    energy_all_solvers(hemicube_with_near_field());
+fn every_solver_closes_hemicube_with_near_field() {
+    closure_all_solvers(
+        hemicube_with_near_field(),
+        radiosity::selfcheck::CLOSURE_LIMIT,
+    );
 }
 
 #[test]
-fn energy_balances_for_every_solver_raycast() {
-    energy_all_solvers(RAYCAST_16);
+fn every_solver_closes_raycast() {
+    closure_all_solvers(RAYCAST_16, radiosity::selfcheck::CLOSURE_LIMIT);
 }
 
 // ---------------------------------------------------------------------------------------
