@@ -480,9 +480,15 @@ def main():
             folder = os.path.join(HERE, "scenes", "cornell")
             os.makedirs(folder, exist_ok=True)
             with open(os.path.join(folder, "scene.xml"), "w") as f:
-                xml = ms.to_xml(mi, d).replace(
-                    '<scene version="3.0.0">',
-                    '<scene version="3.0.0">\n  <integrator type="path"><integer name="max_depth" value="-1"/></integrator>',
+                # The integrator and the box filter of the dictionary, which to_xml does
+                # not write (Mitsuba's default filter is a Gaussian).
+                xml = (
+                    ms.to_xml(mi, d)
+                    .replace(
+                        '<scene version="3.0.0">',
+                        '<scene version="3.0.0">\n  <integrator type="path"><integer name="max_depth" value="-1"/></integrator>',
+                    )
+                    .replace("</film>", '<rfilter type="box"/></film>')
                 )
                 f.write(xml)
             continue
