@@ -332,10 +332,12 @@ mod tests {
             .sum();
         assert!((ceiling + light_area - 0.556 * 0.5592).abs() < 1e-12);
         // Ceiling is one surface of 8 quads (shared edges); the red wall one of 2
-        // triangles; the floor's pieces one surface.
+        // triangles; the floor's visible pieces one surface (those under the blocks, cut
+        // off along the contact lines, are hidden surfaces of their own).
         let surf = |name: &str| {
             let mut v: Vec<u32> = (0..n)
                 .filter(|&f| s.face_object_name(FaceId(f)) == name)
+                .filter(|&f| !s.geometry().faces[f as usize].hidden)
                 .map(|f| s.geometry().faces[f as usize].surface.0)
                 .collect();
             v.dedup();
