@@ -921,16 +921,18 @@ fn check_summary(csv: &Path, j: &serde_json::Value) {
         "reciprocity_residual_check {error}, from the JSON's own fields {balance}"
     );
     // The physics self-check: the Cornell box is open at the front, so power escapes by
-    // the geometry; what the form factors deliver agrees with what the rays see to well
-    // within 1 % of the emitted power; the floor under the blocks is hidden.
+    // the geometry; what the form factors deliver agrees with what the rays see within
+    // 1e-3 of the emitted power plus three standard errors of the probe (about 1e-2 each
+    // at this small mesh); the floor under the blocks is hidden.
     let c = &j["self_check"];
+    let noise = f(&c["probe_noise"], "probe_noise");
     assert_eq!(c["closed"], false, "{c}");
     let by_rays = rgb3(&c["escaped_fraction_by_rays"], "escaped_fraction_by_rays");
     let closure = rgb3(&c["closure_error"], "closure_error");
     let escaped = rgb3(&c["escaped_fraction"], "escaped_fraction");
     for ch in 0..3 {
         assert!(by_rays[ch] > 0.1 && by_rays[ch] < 0.6, "{c}");
-        assert!(closure[ch].abs() < 1e-2, "{c}");
+        assert!(closure[ch].abs() < 1e-3 + 3.0 * noise, "{c}");
         assert!(
             (escaped[ch] - by_rays[ch] - closure[ch]).abs() < 1e-9,
             "{c}"

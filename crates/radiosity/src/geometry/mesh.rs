@@ -136,16 +136,17 @@ fn edge_classes(geo: &Geometry) -> EdgeClasses {
             continue;
         }
         // A quad's edge needs ceil(length / h) segments. A triangle's n × n grid needs n
-        // from its area, not its longest edge: sqrt(2 A) / h gives elements of the area
-        // of half an h × h square, as a quad's grid split in two would have (two
-        // triangles that make a square then mesh at the density of that square as a
-        // quad), and at least half its longest edge over h.
+        // from its area, not its longest edge: sqrt(A) / h gives elements of the area of
+        // an h × h square, as a quad's grid has (so a nearly planar quad split into two
+        // triangles, or a floor cut into triangular pieces around a rotated block, meshes
+        // at its neighbours' density per square metre), and at least half its longest
+        // edge over h (slivers).
         let tri_need = if face.is_triangle() {
             let p: Vec<Vec3> = idx.iter().map(|&v| geo.positions[v as usize]).collect();
             let longest = (0..3)
                 .map(|k| p[k].distance(p[(k + 1) % 3]))
                 .fold(0.0, f64::max);
-            Some((2.0 * face.area).sqrt().max(0.5 * longest))
+            Some(face.area.sqrt().max(0.5 * longest))
         } else {
             None
         };
