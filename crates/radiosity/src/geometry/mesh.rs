@@ -14,6 +14,7 @@
 //! position in the face's grid ([`Mesh::locate`]), so there are no cracks either.
 
 use super::polygon::basis;
+use super::union_find::UnionFind;
 use super::{ElementId, FaceId, Geometry};
 use crate::error::{Error, ErrorKind, Result};
 use crate::math::Vec3;
@@ -97,24 +98,6 @@ pub struct Location {
     pub weights: [f64; 4],
 }
 
-struct UnionFind(Vec<u32>);
-impl UnionFind {
-    fn find(&mut self, mut x: u32) -> u32 {
-        while self.0[x as usize] != x {
-            let p = self.0[x as usize];
-            self.0[x as usize] = self.0[p as usize];
-            x = p;
-        }
-        x
-    }
-    fn union(&mut self, a: u32, b: u32) {
-        let (a, b) = (self.find(a), self.find(b));
-        if a != b {
-            self.0[a.max(b) as usize] = a.min(b);
-        }
-    }
-}
-
 /// Edge classes: per face, the class id of each of its edges, and per class the length
 /// (m) it needs: the longest of its quads' edges, or for a triangle its area measure (see
 /// [`edge_classes`]). A class's segment count is `ceil(length / h)`.
@@ -166,7 +149,7 @@ fn edge_classes(geo: &Geometry) -> EdgeClasses {
         }
         face_edges.push(ids);
     }
-    let mut uf = UnionFind((0..lengths.len() as u32).collect());
+    let mut uf = UnionFind::new(lengths.len());
     for (face, ids) in geo.faces.iter().zip(&face_edges) {
         if face.hidden {
             continue;
@@ -179,18 +162,10 @@ fn edge_classes(geo: &Geometry) -> EdgeClasses {
             uf.union(ids[1], ids[3]);
         }
     }
-    let mut class_of_root: HashMap<u32, u32> = HashMap::new();
-    let mut class_length: Vec<f64> = Vec::new();
-    let mut edge_class = vec![0u32; lengths.len()];
-    for e in 0..lengths.len() as u32 {
-        let r = uf.find(e);
-        let next = class_of_root.len() as u32;
-        let c = *class_of_root.entry(r).or_insert(next);
-        if c as usize == class_length.len() {
-            class_length.push(0.0);
-        }
-        class_length[c as usize] = class_length[c as usize].max(lengths[e as usize]);
-        edge_class[e as usize] = c;
+    let (edge_class, classes) = uf.labels();
+    let mut class_length = vec![0.0f64; classes];
+    for (&c, &length) in edge_class.iter().zip(&lengths) {
+        class_length[c as usize] = class_length[c as usize].max(length);
     }
     let face_edge_class = face_edges
         .iter()

@@ -14,6 +14,7 @@
 pub mod mesh;
 pub mod polygon;
 pub mod quadrature;
+pub(crate) mod union_find;
 
 pub use mesh::{ElementKind, Mesh, MeshSettings};
 

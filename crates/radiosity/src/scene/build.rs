@@ -4,6 +4,7 @@ use super::desc::{CameraDesc, SceneDesc, Warning};
 use super::{Camera, Material, MaterialId, Scene};
 use crate::error::{Error, ErrorKind, Result, SourceLoc};
 use crate::geometry::polygon;
+use crate::geometry::union_find::UnionFind;
 use crate::geometry::{Face, FaceId, Geometry, Surface, SurfaceId};
 use crate::math::{Rgb, Vec3};
 use std::collections::HashMap;
@@ -533,26 +534,12 @@ fn group_surfaces(
     faces: &[(Pending, bool)],
     contact_edges: &std::collections::HashSet<(u32, u32)>,
 ) -> (Vec<SurfaceId>, usize) {
-    let n = faces.len();
-    let mut parent: Vec<usize> = (0..n).collect();
-    fn find(p: &mut [usize], mut x: usize) -> usize {
-        while p[x] != x {
-            p[x] = p[p[x]];
-            x = p[x];
-        }
-        x
-    }
+    let mut sets = UnionFind::new(faces.len());
     let mut edge_owner: HashMap<(u32, u32, bool), usize> = HashMap::new();
     let mut by_input: HashMap<(u32, u32, bool), usize> = HashMap::new();
     for (i, (f, back)) in faces.iter().enumerate() {
-        let join = |p: &mut Vec<usize>, j: usize| {
-            let (a, b) = (find(p, i), find(p, j));
-            if a != b {
-                p[a.max(b)] = a.min(b);
-            }
-        };
         if let Some(&j) = by_input.get(&(f.input_face, f.region, *back)) {
-            join(&mut parent, j);
+            sets.union(i as u32, j as u32);
         } else {
             by_input.insert((f.input_face, f.region, *back), i);
         }
@@ -574,7 +561,7 @@ fn group_surfaces(
                         && g.normal.dot(f.normal) > 1.0 - 1e-9
                         && d.abs() <= 1e-9 * size.max(1e-300) + 1e-12
                     {
-                        join(&mut parent, j);
+                        sets.union(i as u32, j as u32);
                     }
                 }
                 None => {
@@ -583,14 +570,8 @@ fn group_surfaces(
             }
         }
     }
-    let mut ids = HashMap::new();
-    let mut out = Vec::with_capacity(n);
-    for i in 0..n {
-        let r = find(&mut parent, i);
-        let next = ids.len() as u32;
-        out.push(SurfaceId(*ids.entry(r).or_insert(next)));
-    }
-    (out, ids.len())
+    let (labels, count) = sets.labels();
+    (labels.into_iter().map(SurfaceId).collect(), count)
 }
 
 /// Faces that overlap in one plane: facing the same way is an error (the same light or

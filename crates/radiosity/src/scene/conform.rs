@@ -63,6 +63,7 @@
 
 use crate::accel::{Bvh, Ray};
 use crate::geometry::polygon;
+use crate::geometry::union_find::UnionFind;
 use crate::math::{mix64, Aabb, Vec3};
 use std::collections::HashMap;
 
@@ -618,14 +619,7 @@ pub(super) fn split(positions: &mut Vec<Vec3>, faces: &[InFace]) -> Split {
 /// share a stretch whose midpoint is off every contact line (`on_contact`).
 fn regions(cells: &[Cell], diameter: f64, on_contact: &dyn Fn(P2) -> bool) -> Vec<u32> {
     let n = cells.len();
-    let mut parent: Vec<usize> = (0..n).collect();
-    fn find(p: &mut [usize], mut x: usize) -> usize {
-        while p[x] != x {
-            p[x] = p[p[x]];
-            x = p[x];
-        }
-        x
-    }
+    let mut sets = UnionFind::new(n);
     let tol = 1e-7 * diameter;
     let edges = |c: &Cell| -> Vec<(P2, P2)> {
         let k = c.corners.len();
@@ -657,21 +651,11 @@ fn regions(cells: &[Cell], diameter: f64, on_contact: &dyn Fn(P2) -> bool) -> Ve
                 })
             });
             if shared {
-                let (a, b) = (find(&mut parent, i), find(&mut parent, j));
-                if a != b {
-                    parent[a.max(b)] = a.min(b);
-                }
+                sets.union(i as u32, j as u32);
             }
         }
     }
-    let mut ids = HashMap::new();
-    (0..n)
-        .map(|i| {
-            let r = find(&mut parent, i);
-            let next = ids.len() as u32;
-            *ids.entry(r).or_insert(next)
-        })
-        .collect()
+    sets.labels().0
 }
 
 fn centroid2(p: &[P2]) -> P2 {
