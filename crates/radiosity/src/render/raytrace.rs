@@ -703,7 +703,6 @@ impl<'a> Tracer<'a> {
                 *o = self.hit(&view.ray(px as f64, py as f64), NONE).0;
             }
         };
-        let mut pixels = vec![Rgb::ZERO; w * h];
         #[cfg(feature = "parallel")]
         {
             use rayon::prelude::*;
@@ -711,25 +710,23 @@ impl<'a> Tracer<'a> {
                 .par_chunks_mut(w + 1)
                 .enumerate()
                 .for_each(corner_row);
-            let corners_ref = &corners;
-            let row = |(py, out): (usize, &mut [Rgb])| {
-                for (px, o) in out.iter_mut().enumerate() {
-                    *o = self.pixel(&view, &projected, corners_ref, settings, px, py);
-                }
-            };
+        }
+        #[cfg(not(feature = "parallel"))]
+        corners.chunks_mut(w + 1).enumerate().for_each(corner_row);
+        let corners = &corners;
+        let row = |(py, out): (usize, &mut [Rgb])| {
+            for (px, o) in out.iter_mut().enumerate() {
+                *o = self.pixel(&view, &projected, corners, settings, px, py);
+            }
+        };
+        let mut pixels = vec![Rgb::ZERO; w * h];
+        #[cfg(feature = "parallel")]
+        {
+            use rayon::prelude::*;
             pixels.par_chunks_mut(w).enumerate().for_each(row);
         }
         #[cfg(not(feature = "parallel"))]
-        {
-            corners.chunks_mut(w + 1).enumerate().for_each(corner_row);
-            let corners_ref = &corners;
-            let row = |(py, out): (usize, &mut [Rgb])| {
-                for (px, o) in out.iter_mut().enumerate() {
-                    *o = self.pixel(&view, &projected, corners_ref, settings, px, py);
-                }
-            };
-            pixels.chunks_mut(w).enumerate().for_each(row);
-        }
+        pixels.chunks_mut(w).enumerate().for_each(row);
         Image {
             width: w,
             height: h,
