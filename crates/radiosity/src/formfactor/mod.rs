@@ -231,7 +231,7 @@ impl FormFactorMatrix {
         #[cfg(not(feature = "parallel"))]
         let (num, den) = (0..n)
             .map(per_row)
-            .fold((0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
+            .fold((0.0f64, 0.0f64), |a, b| (a.0.max(b.0), a.1.max(b.1)));
         if den > 0.0 {
             num / den
         } else {
