@@ -332,3 +332,16 @@ impl Builder {
         Scene::build(&self.desc()).expect("valid test scene")
     }
 }
+
+/// The self-check's closure error (F's undelivered power against what escapes by rays)
+/// within `limit` plus three probe standard errors, in every channel.
+pub fn assert_closes(what: &str, c: &radiosity::selfcheck::SelfCheck, limit: f64) {
+    for k in 0..3 {
+        assert!(
+            c.closure_error[k].abs() <= limit + 3.0 * c.probe_noise,
+            "{what}: closure error {:?} (probe noise {:.1e}, limit {limit:.1e})",
+            c.closure_error,
+            c.probe_noise
+        );
+    }
+}

@@ -99,7 +99,7 @@ fn cornell_box_power_per_surface_matches_the_uniform_solution() {
     );
     // Closure by rays, independent of the links (the old emitted = absorbed + escaped
     // balance is an identity of the solve: the residual, for links that are reciprocal).
-    assert_closes("cornell", &hr, HR_CLOSURE_LIMIT);
+    assert_outcome_closes("cornell", &hr, HR_CLOSURE_LIMIT);
     // The box is open at the front: something escapes, and not more than was emitted.
     for c in 0..3 {
         assert!(hr.energy.undelivered.0[c] > 0.0, "{:?}", hr.energy);
@@ -120,22 +120,14 @@ fn cornell_box_power_per_surface_matches_the_uniform_solution() {
     );
 }
 
-/// The self-check's closure error (F's undelivered power against what escapes by rays)
-/// within `limit` plus three probe standard errors, in every channel.
-fn assert_closes(what: &str, o: &radiosity::pipeline::Outcome, limit: f64) {
+/// [`common::assert_closes`] on an outcome's self-check, printing it first.
+fn assert_outcome_closes(what: &str, o: &radiosity::pipeline::Outcome, limit: f64) {
     let c = &o.self_check;
     eprintln!(
         "{what}: closure error {:?} (noise {:.1e})",
         c.closure_error, c.probe_noise
     );
-    for k in 0..3 {
-        assert!(
-            c.closure_error[k].abs() <= limit + 3.0 * c.probe_noise,
-            "{what}: closure error {:?} (probe noise {:.1e})",
-            c.closure_error,
-            c.probe_noise
-        );
-    }
+    common::assert_closes(what, c, limit);
 }
 
 /// The hierarchical solver's closure limit: its clusters spread what they receive by
@@ -161,7 +153,7 @@ fn furnace_holds_for_the_hierarchical_solver() {
     }
     eprintln!("furnace: {h:?}, worst |B/2 − 1| = {worst:.2e}");
     assert!(worst < 5e-3, "furnace off by {worst}");
-    assert_closes("furnace", &o, HR_CLOSURE_LIMIT);
+    assert_outcome_closes("furnace", &o, HR_CLOSURE_LIMIT);
 }
 
 /// A fixed threshold for the scaling tests, W/m² (about 2e-3 of the Cornell box's mean
@@ -330,7 +322,7 @@ fn clusters_keep_links_linear_in_input_faces() {
         // Many clustered faces lose more: 3.1e-3 at k = 8 and 7.8e-3 at k = 16 when this
         // was written (a known gap: issue 12 asks for 1e-4 in closed scenes, which the
         // uniform methods meet), the same loss as the escape bound below.
-        assert_closes(&format!("closed box k = {k}"), &o, 0.012);
+        assert_outcome_closes(&format!("closed box k = {k}"), &o, 0.012);
         // Closed: what "escapes" (Σ A B (1 − Σ_j F_ij) over the leaves) is the clusters'
         // approximation (they spread what they receive by projected area, blind to each
         // member's position). Regression: when refinement passes re-tested cluster links

@@ -421,33 +421,6 @@ fn neumann_terms_are_powers_of_rho_f_and_jacobi_gives_the_partial_sums() {
 // independently of F, and compares (crates/radiosity/tests/contacts.rs shows it failing
 // on every row × 0.99, which the old balance passes).
 
-/// The self-check of `solution` on `mesh` with row sums `rows` (no stored reciprocity).
-fn self_check(
-    scene: &Scene,
-    mesh: &Mesh,
-    solution: &Solution,
-    rows: &[f64],
-    exact_rows: bool,
-) -> radiosity::selfcheck::SelfCheck {
-    let (tris, tri_face) = scene.triangles();
-    let bvh = radiosity::accel::Bvh::build(&tris);
-    radiosity::selfcheck::check(
-        scene, mesh, solution, rows, None, exact_rows, &bvh, &tri_face,
-    )
-}
-
-/// |closure error| within the limit plus three probe standard errors, in every channel.
-fn assert_closes(what: &str, c: &radiosity::selfcheck::SelfCheck, limit: f64) {
-    for k in 0..3 {
-        assert!(
-            c.closure_error[k].abs() <= limit + 3.0 * c.probe_noise,
-            "{what}: closure error {:?} (probe noise {:.1e}, limit {limit:.1e})",
-            c.closure_error,
-            c.probe_noise
-        );
-    }
-}
-
 #[test]
 fn the_default_solve_closes_on_the_cornell_box() {
     let config = Config::default();
@@ -480,6 +453,8 @@ fn closure_all_solvers(method: Method, limit: f64) {
     let st = f.stats(&system.area);
     eprintln!("{} n={}: {st:?}, F in {t_ff:?}", label(method), mesh.len());
     let exact = matches!(method, Method::Hemicube { .. });
+    let (tris, tri_face) = scene.triangles();
+    let bvh = radiosity::accel::Bvh::build(&tris);
     let defaults = Config::default().stop;
     for kind in ALL_SOLVERS {
         let max = if kind == SolverKind::Progressive {
@@ -493,7 +468,9 @@ fn closure_all_solvers(method: Method, limit: f64) {
             Transport::Matrix(&f),
             stop(defaults.tolerance, max),
         );
-        let c = self_check(&scene, &mesh, &sol, &sums, exact);
+        // The self-check of this solution (no stored reciprocity error).
+        let c =
+            radiosity::selfcheck::check(&scene, &mesh, &sol, &sums, None, exact, &bvh, &tri_face);
         eprintln!(
             "closure {} {}: {} steps, residual {:.3e}, closure error {:?} (noise {:.1e}), \
              row sums ≤ {:.6}",
