@@ -189,7 +189,10 @@ pub struct SolveOptions {
     /// mm; a .toml scene is in metres).
     #[arg(long, value_name = "LENGTH", conflicts_with = "elements")]
     pub max_element_size: Option<f64>,
-    /// Target number of elements (the nearest count the meshing reaches). Default 4000.
+    /// Target number of elements of the uniform mesh (the nearest count the meshing
+    /// reaches); faces beside emitters, where the direct light changes fast, get up to 3×
+    /// the segments along that direction on top, at most N more in all (the total is
+    /// printed). Default 4000.
     #[arg(long, value_name = "N")]
     pub elements: Option<usize>,
     /// Form factor method [default: hemicube].
@@ -364,7 +367,7 @@ pub struct RenderArgs {
     #[arg(long)]
     pub no_final_gather: bool,
     /// Final gather: shadow rays per emitting face, per axis (N×N).
-    #[arg(long, value_name = "N", default_value_t = 4)]
+    #[arg(long, value_name = "N", default_value_t = 8)]
     pub shadow_samples: usize,
     /// Final gather: indirect rays per axis (N×N, cosine-weighted); 0 interpolates the
     /// solution's own indirect irradiance (no noise).

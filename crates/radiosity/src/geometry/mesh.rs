@@ -12,6 +12,13 @@
 //! Rendering and form factors never rasterize elements: they rasterize or intersect the
 //! watertight input faces and find the element (and the interpolation weights) from the
 //! position in the face's grid ([`Mesh::locate`]), so there are no cracks either.
+//!
+//! **Grading by the light.** An edge class whose faces the direct light crosses fast
+//! ([`Geometry::light_steps`], computed by [`crate::scene::grading`]) gets the segments
+//! the light asks for, at most [`MAX_GRADING`] times the uniform count. A target element
+//! count n sets the size `h` of the uniform mesh; the grading adds to it, up to a total of
+//! [`MAX_GRADED_TOTAL`] × n (beyond that the uniform part is coarsened to fit: at coarse
+//! targets the light asks for more nearly everywhere).
 
 use super::polygon::basis;
 use super::union_find::UnionFind;
@@ -104,13 +111,23 @@ pub struct Location {
 struct EdgeClasses {
     face_edge_class: Vec<[u32; 4]>,
     class_length: Vec<f64>,
+    /// Per class, the segments the direct light asks for ([`Geometry::light_steps`]).
+    class_steps: Vec<f64>,
 }
+
+/// A direction graded by the direct light ([`Geometry::light_steps`]) gets at most this
+/// many times the segments of the uniform mesh.
+pub const MAX_GRADING: f64 = 3.0;
+
+/// With a target count n, the grading adds at most `(MAX_GRADED_TOTAL − 1) n` elements.
+pub const MAX_GRADED_TOTAL: f64 = 2.0;
 
 fn edge_classes(geo: &Geometry) -> EdgeClasses {
     let mut key_ids: HashMap<(u32, u32, u32), u32> = HashMap::new();
     let mut face_edges = Vec::with_capacity(geo.faces.len());
     let mut lengths: Vec<f64> = Vec::new();
-    for face in &geo.faces {
+    let mut steps: Vec<f64> = Vec::new();
+    for (fi, face) in geo.faces.iter().enumerate() {
         let idx = face.indices();
         let n = idx.len();
         let mut ids = [0u32; 4];
@@ -140,10 +157,19 @@ fn edge_classes(geo: &Geometry) -> EdgeClasses {
             let id = *key_ids.entry(key).or_insert(next);
             let need = tri_need
                 .unwrap_or_else(|| geo.positions[a as usize].distance(geo.positions[b as usize]));
+            let light = geo.light_steps.get(fi).map_or(0.0, |s| {
+                if face.is_triangle() {
+                    s[0].max(s[1])
+                } else {
+                    s[k % 2]
+                }
+            });
             if id as usize == lengths.len() {
                 lengths.push(need);
+                steps.push(light);
             } else {
                 lengths[id as usize] = lengths[id as usize].max(need);
+                steps[id as usize] = steps[id as usize].max(light);
             }
             ids[k] = id;
         }
@@ -164,8 +190,10 @@ fn edge_classes(geo: &Geometry) -> EdgeClasses {
     }
     let (edge_class, classes) = uf.labels();
     let mut class_length = vec![0.0f64; classes];
-    for (&c, &length) in edge_class.iter().zip(&lengths) {
+    let mut class_steps = vec![0.0f64; classes];
+    for ((&c, &length), &light) in edge_class.iter().zip(&lengths).zip(&steps) {
         class_length[c as usize] = class_length[c as usize].max(length);
+        class_steps[c as usize] = class_steps[c as usize].max(light);
     }
     let face_edge_class = face_edges
         .iter()
@@ -174,11 +202,18 @@ fn edge_classes(geo: &Geometry) -> EdgeClasses {
     EdgeClasses {
         face_edge_class,
         class_length,
+        class_steps,
     }
 }
 
-fn segments(length: f64, h: f64) -> u32 {
-    ((length / h) * (1.0 - 1e-12)).ceil().clamp(1.0, 1e6) as u32
+/// Segments of edge class `c` at element size `h` (m): `ceil(length / h)`, raised to the
+/// count the direct light asks for, at most [`MAX_GRADING`] times the former.
+fn segments(ec: &EdgeClasses, c: u32, h: f64) -> u32 {
+    let uniform = ((ec.class_length[c as usize] / h) * (1.0 - 1e-12)).ceil();
+    let light = (ec.class_steps[c as usize] * (1.0 - 1e-12))
+        .ceil()
+        .min(uniform * MAX_GRADING);
+    uniform.max(light).clamp(1.0, 1e6) as u32
 }
 
 fn count_elements(geo: &Geometry, ec: &EdgeClasses, h: f64) -> usize {
@@ -189,11 +224,11 @@ fn count_elements(geo: &Geometry, ec: &EdgeClasses, h: f64) -> usize {
             if f.hidden {
                 return 0;
             }
-            let nu = segments(ec.class_length[c[0] as usize], h) as usize;
+            let nu = segments(ec, c[0], h) as usize;
             if f.is_triangle() {
                 nu * nu
             } else {
-                nu * segments(ec.class_length[c[1] as usize], h) as usize
+                nu * segments(ec, c[1], h) as usize
             }
         })
         .sum()
@@ -204,7 +239,11 @@ fn cross2(a: [f64; 2], b: [f64; 2]) -> f64 {
 }
 
 impl Mesh {
-    /// Subdivide every face of `geo`.
+    /// Subdivide every face of `geo`: each edge class gets `ceil(length / h)` segments,
+    /// raised by the light's grading ([`Geometry::light_steps`]) to at most
+    /// [`MAX_GRADING`] times that. `h` is the given largest edge, or the size whose
+    /// uniform mesh (no grading) has about the target count n, coarsened where the graded
+    /// total would exceed [`MAX_GRADED_TOTAL`] × n.
     ///
     /// Errors: a non-positive or non-finite size, a target of zero elements, or a mesh of
     /// more than 2³¹ elements.
@@ -233,7 +272,22 @@ impl Mesh {
                         "target element count must be at least 1",
                     ));
                 }
-                Self::size_for_count(geo, &ec, n)
+                // The size of the uniform mesh of about n elements; the light's grading
+                // then adds elements where it asks for them.
+                let uniform = EdgeClasses {
+                    face_edge_class: ec.face_edge_class.clone(),
+                    class_length: ec.class_length.clone(),
+                    class_steps: vec![0.0; ec.class_steps.len()],
+                };
+                let h = Self::size_for_count(geo, &uniform, n);
+                // At coarse targets the light asks for more everywhere: the total stays
+                // within MAX_GRADED_TOTAL × n, the uniform part coarsened to fit.
+                let cap = (n as f64 * MAX_GRADED_TOTAL) as usize;
+                if count_elements(geo, &ec, h) > cap {
+                    Self::size_for_count(geo, &ec, cap)
+                } else {
+                    h
+                }
             }
         };
         let total = count_elements(geo, &ec, h);
@@ -310,11 +364,11 @@ impl Mesh {
                 continue;
             }
             let classes = ec.face_edge_class[fi];
-            let nu = segments(ec.class_length[classes[0] as usize], h);
+            let nu = segments(ec, classes[0], h);
             let nv = if face.is_triangle() {
                 nu
             } else {
-                segments(ec.class_length[classes[1] as usize], h)
+                segments(ec, classes[1], h)
             };
             // Points along each edge, from its first to its second vertex (shared).
             let mut edges: Vec<Vec<u32>> = Vec::with_capacity(n);

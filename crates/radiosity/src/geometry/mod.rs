@@ -94,6 +94,10 @@ pub struct Geometry {
     pub faces: Vec<Face>,
     /// Surfaces (each face belongs to exactly one).
     pub surfaces: Vec<Surface>,
+    /// Per face, the number of segments the direct light asks for along the face's `u`
+    /// (first edge) and `v` (second edge) directions ([`crate::scene`]'s grading; 0: no
+    /// request). Empty: a uniform mesh. See [`Mesh::build`].
+    pub light_steps: Vec<[f64; 2]>,
 }
 
 impl Geometry {

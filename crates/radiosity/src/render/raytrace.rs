@@ -60,7 +60,8 @@ pub enum Shading {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GatherSettings {
     /// Shadow rays per emitting face, per axis of a stratified grid on the face
-    /// (`k × k` rays). 1..=32, typical 4.
+    /// (`k × k` rays). 1..=32, typical 8 (4 leaves grain in penumbrae: on the `cove`
+    /// validation scene 4 gives 2.3 % relative RMSE where 8 and 16 give 2.0 %).
     pub shadow_samples: usize,
     /// Indirect rays per axis of a stratified cosine-weighted grid over the hemisphere
     /// (`k × k` rays); 0 interpolates the solution's indirect irradiance instead (no noise).
@@ -74,7 +75,7 @@ pub struct GatherSettings {
 impl Default for GatherSettings {
     fn default() -> Self {
         GatherSettings {
-            shadow_samples: 4,
+            shadow_samples: 8,
             indirect_samples: 0,
             hemicube_resolution: 64,
         }
@@ -149,7 +150,7 @@ pub const GATHER_RAYS: usize = 256;
 /// which its direct term is averaged over the points rather than taken at their mean.
 const AREA_SPREAD: f64 = 0.02;
 /// At most this many points per face and pixel for that average.
-const AREA_POINTS: usize = 9;
+const AREA_POINTS: usize = 25;
 
 /// The final gather's indirect irradiance at mesh vertices.
 enum VertexIndirect {

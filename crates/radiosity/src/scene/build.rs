@@ -296,6 +296,7 @@ pub(super) fn build(desc: &SceneDesc, solve_ready: bool) -> Result<Scene> {
             .into_iter()
             .map(|faces| Surface { faces })
             .collect(),
+        light_steps: Vec::new(),
     };
     let materials = desc
         .materials
@@ -313,7 +314,7 @@ pub(super) fn build(desc: &SceneDesc, solve_ready: bool) -> Result<Scene> {
         .iter()
         .map(|c| camera(c, scale))
         .collect::<Result<Vec<_>>>()?;
-    Ok(Scene {
+    let mut scene = Scene {
         bounds: geometry.bounds(),
         geometry,
         materials,
@@ -325,7 +326,9 @@ pub(super) fn build(desc: &SceneDesc, solve_ready: bool) -> Result<Scene> {
         input_sources: face_sources,
         cameras,
         warnings,
-    })
+    };
+    scene.geometry.light_steps = super::grading::light_steps(&scene);
+    Ok(scene)
 }
 
 /// Split every face at its contacts ([`super::conform`]): each face becomes its pieces,

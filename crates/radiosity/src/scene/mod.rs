@@ -5,6 +5,7 @@ mod build;
 pub mod conform;
 pub mod desc;
 pub mod generated;
+pub mod grading;
 pub mod presets;
 pub mod summary;
 

@@ -436,6 +436,7 @@ pub fn subdivide(
             positions: mesh.vertices.clone(),
             faces,
             surfaces,
+            light_steps: Vec::new(),
         },
         mesh.element_face.clone(),
     ))
