@@ -18,10 +18,15 @@
 //! This is the a priori half of adaptive meshing (in the spirit of the light-driven
 //! meshes of Heckbert 1992 and Lischinski, Tampieri & Greenberg 1992, without their
 //! discontinuity lines): occlusion is ignored, so a face in a shadow may be refined in
-//! vain, but never coarsened below the uniform mesh.
+//! vain. A target count fixes the uniform mesh and the grading adds to it (up to twice
+//! the target in all; see [`crate::geometry::Mesh::build`]): taking the graded elements
+//! from the rest of the scene instead made the scenes lit through openings worse.
 //!
-//! Measured on the validation suite at 4 000 elements (see `validation/README.md`): on
-//! `cove` the relative RMSE of the default render falls from 4.1 % to 2.9 %.
+//! Measured on the validation suite at 4 000 elements (`validation/README.md`): on
+//! `cove` the relative RMSE of the default render falls from 4.44 % to 2.78 % (6 191
+//! elements; a uniform mesh of 16 000 gives 3.0 %), `two_rooms` from 1.95 % to 1.80 %,
+//! the others within 0.1 point. [`STEP`] was chosen on `cove` (0.03 to 0.3 give 2.7 to
+//! 3.3 % there); [`crate::geometry::mesh::MAX_GRADING`] likewise (2 to 5: 2.8 to 3.1 %).
 
 use crate::geometry::polygon::{clip_to_halfspace, point_at};
 use crate::geometry::{FaceId, Geometry};
