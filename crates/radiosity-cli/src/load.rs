@@ -96,10 +96,13 @@ fn builtin(name: &str) -> Result<SceneDesc> {
     }
 }
 
+/// Load a scene. `convention` turns the photometric values of a scene file's lights (lm,
+/// cd/m²) into RGB: the one the results will be reported in, so that they read back.
 pub fn scene(
     path: Option<&Path>,
     metres_per_unit: f64,
     allow_outside_paths: bool,
+    convention: &radiosity::photometry::Convention,
 ) -> Result<Loaded> {
     let Some(path) = path else {
         return Ok(Loaded {
@@ -130,6 +133,7 @@ pub fn scene(
         &bytes,
         &name,
         allow_outside_paths,
+        convention,
         &mut load_mesh,
     )?;
     Ok(Loaded {

@@ -1248,6 +1248,47 @@ fn a_toml_scene_sets_units_lights_in_lumens_and_solver_options() {
     );
     assert_eq!(j["solver"]["name"], "progressive");
     assert!(f(&j["elements"], "elements") < 100.0);
+    assert!((f(&j["emitted_lm"], "emitted_lm") / 358.0 - 1.0).abs() < 1e-9);
+    // Lumens in, the same lux out under either convention (grey materials), and an
+    // efficacy changes nothing but a warning.
+    dir.write(
+        "lm.toml",
+        "[[mesh]]\nfile = \"scene.obj\"\nunits = \"m\"\n\n[[light]]\nmaterial = \"lamp\"\n\
+         power_lm = 358\nefficacy_lm_per_w = 100\n\n[meshing]\nelements = 60\n",
+    );
+    let mut lux = Vec::new();
+    for conv in ["radiance", "cie"] {
+        let csv = format!("{conv}.csv");
+        let run = radiosity(
+            &dir,
+            &[
+                "photometry",
+                "lm.toml",
+                "--convention",
+                conv,
+                "--elements-csv",
+                &csv,
+            ],
+        );
+        assert!(run.status.success(), "{}", run.stderr);
+        assert!(
+            run.stderr.contains("efficacy_lm_per_w is ignored"),
+            "{}",
+            run.stderr
+        );
+        let text = std::fs::read_to_string(dir.path.join(&csv)).unwrap();
+        let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let col = header.iter().position(|h| *h == "illuminance_lux").unwrap();
+        let total: f64 = lines
+            .map(|l| l.split(',').nth(col).unwrap().parse::<f64>().unwrap())
+            .sum();
+        lux.push(total);
+    }
+    assert!(
+        lux[0] > 0.0 && (lux[1] / lux[0] - 1.0).abs() < 1e-9,
+        "{lux:?}"
+    );
     // A flag overrides the file.
     let run = radiosity(
         &dir,

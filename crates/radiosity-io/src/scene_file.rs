@@ -7,7 +7,7 @@
 //! key, the file and the line.
 
 use radiosity::geometry::polygon;
-use radiosity::math::photometry;
+use radiosity::photometry::Convention;
 use radiosity::scene::{CameraDesc, SceneDesc};
 use radiosity::{Error, ErrorKind, Rgb, SourceLoc, Vec3};
 use serde::Deserialize;
@@ -170,6 +170,7 @@ pub fn parse_scene_file(
     text: &[u8],
     file: &str,
     allow_outside_paths: bool,
+    convention: &Convention,
     load_mesh: &mut dyn FnMut(&str, f64) -> radiosity::Result<SceneDesc>,
 ) -> radiosity::Result<SceneFile> {
     let here = |line: u32| SourceLoc {
@@ -246,7 +247,16 @@ pub fn parse_scene_file(
     for l in &root.light {
         let loc = here(line_of(text, l.span().start));
         let e = l.get_ref();
-        let radiance = light_radiance(&desc, e, &loc)?;
+        let radiance = light_radiance(&desc, e, &loc, convention)?;
+        if e.efficacy_lm_per_w.is_some() {
+            desc.warnings.push(radiosity::scene::Warning {
+                location: Some(loc.clone()),
+                message: "efficacy_lm_per_w is ignored: a light's power_lm or luminance_cd_m2 \
+                          is its luminous output whatever the lamp's efficacy, and power_w is \
+                          radiant watts (docs/scene-file.md, Photometry)"
+                    .into(),
+            });
+        }
         for mat in desc.materials.iter_mut().filter(|x| x.name == e.material) {
             mat.emission = radiance;
             mat.source = loc.clone();
@@ -334,8 +344,16 @@ fn merge(desc: &mut SceneDesc, part: SceneDesc) {
     desc.warnings.extend(part.warnings);
 }
 
-/// The radiance (W/(m² sr)) a `[[light]]` entry asks for.
-fn light_radiance(desc: &SceneDesc, e: &LightEntry, loc: &SourceLoc) -> radiosity::Result<Rgb> {
+/// The radiance (W/(m² sr)) a `[[light]]` entry asks for. Photometric values (lm, cd/m²)
+/// become RGB by `convention`, the one the results are reported in, so that they read
+/// back unchanged; radiometric ones (W, W/(m² sr)) are luminous-weighted watts of the
+/// light's colour.
+fn light_radiance(
+    desc: &SceneDesc,
+    e: &LightEntry,
+    loc: &SourceLoc,
+    convention: &Convention,
+) -> radiosity::Result<Rgb> {
     let bad = |msg: String| Error::at(ErrorKind::Parse, loc.clone(), msg);
     let mats: Vec<usize> = (0..desc.materials.len())
         .filter(|&i| desc.materials[i].name == e.material)
@@ -344,13 +362,12 @@ fn light_radiance(desc: &SceneDesc, e: &LightEntry, loc: &SourceLoc) -> radiosit
         return Err(no_material(desc, &e.material, loc.clone()));
     }
     let colour = Rgb(e.colour.unwrap_or([1.0; 3]));
-    let efficacy = e
-        .efficacy_lm_per_w
-        .unwrap_or(photometry::WHITE_EFFICACY_LM_PER_W);
-    if !(efficacy.is_finite() && efficacy > 0.0 && efficacy <= 683.0) {
-        return Err(bad(format!(
-            "efficacy_lm_per_w must be in (0, 683] lm/W, got {efficacy}"
-        )));
+    if let Some(efficacy) = e.efficacy_lm_per_w {
+        if !(efficacy.is_finite() && efficacy > 0.0 && efficacy <= 683.0) {
+            return Err(bad(format!(
+                "efficacy_lm_per_w must be in (0, 683] lm/W, got {efficacy}"
+            )));
+        }
     }
     let given = [
         e.power_w.is_some(),
@@ -377,13 +394,12 @@ fn light_radiance(desc: &SceneDesc, e: &LightEntry, loc: &SourceLoc) -> radiosit
         )));
     }
     let none = || bad("the light's colour has no luminous weight (it is black or negative)".into());
+    let unit = convention.unit_colour(colour).ok_or_else(none)?;
     if let Some(l) = e.radiance {
-        return photometry::unit_colour(colour)
-            .map(|c| c * l)
-            .ok_or_else(none);
+        return Ok(unit * l);
     }
     if let Some(cd) = e.luminance_cd_m2 {
-        return photometry::radiance_from_luminance(cd, colour, efficacy).ok_or_else(none);
+        return convention.radiometric(cd, colour).ok_or_else(none);
     }
     // Power: over the total emitting area of the faces using the material (both sides
     // of two-sided faces emit).
@@ -411,11 +427,12 @@ fn light_radiance(desc: &SceneDesc, e: &LightEntry, loc: &SourceLoc) -> radiosit
             e.material
         )));
     }
+    // P = π L A for a Lambertian emitter.
     let watts = match e.power_lm {
-        Some(lm) => photometry::lumens_to_watts(lm, efficacy),
-        None => value,
+        Some(lm) => convention.radiometric(lm, colour).ok_or_else(none)?,
+        None => unit * value,
     };
-    photometry::radiance_from_power(watts, area, colour).ok_or_else(none)
+    Ok(watts / (std::f64::consts::PI * area))
 }
 
 #[cfg(test)]
@@ -427,12 +444,84 @@ o lamp\nusemtl lamp\nv 0 2000 0\nv 0 2000 -500\nv 500 2000 -500\nv 500 2000 0\nf
     const MTL: &str = "newmtl white\nKd 0.5 0.5 0.5\nnewmtl lamp\nKd 0.5 0.5 0.5\n";
 
     fn load(text: &str) -> radiosity::Result<SceneFile> {
-        parse_scene_file(text.as_bytes(), "scene.toml", false, &mut |path, scale| {
-            assert_eq!(path, "room.obj");
-            crate::obj::parse_obj(OBJ.as_bytes(), path, scale, &mut |_| {
-                Ok(MTL.as_bytes().to_vec())
-            })
-        })
+        load_in(text, &Convention::RADIANCE)
+    }
+
+    fn load_in(text: &str, convention: &Convention) -> radiosity::Result<SceneFile> {
+        parse_scene_file(
+            text.as_bytes(),
+            "scene.toml",
+            false,
+            convention,
+            &mut |path, scale| {
+                assert_eq!(path, "room.obj");
+                crate::obj::parse_obj(OBJ.as_bytes(), path, scale, &mut |_| {
+                    Ok(MTL.as_bytes().to_vec())
+                })
+            },
+        )
+    }
+
+    /// The emitted power of a loaded scene file, W per channel.
+    fn emitted(f: &SceneFile) -> Rgb {
+        radiosity::scene::Scene::build(&f.desc)
+            .unwrap()
+            .emitted_power()
+    }
+
+    #[test]
+    fn lumens_read_back_as_lumens_whatever_the_efficacy_and_the_convention() {
+        let conventions = [Convention::RADIANCE, Convention::CIE_REC709];
+        for convention in &conventions {
+            for efficacy in ["", "efficacy_lm_per_w = 100\n", "efficacy_lm_per_w = 683\n"] {
+                for colour in ["", "colour = [1.0, 0.8, 0.5]\n"] {
+                    let text = format!(
+                        "[[mesh]]\nfile = \"room.obj\"\nunits = \"mm\"\n[[light]]\nmaterial = \
+                         \"lamp\"\npower_lm = 14400\n{efficacy}{colour}"
+                    );
+                    let f = load_in(&text, convention).unwrap();
+                    let lm = convention.photometric(emitted(&f));
+                    assert!(
+                        (lm / 14400.0 - 1.0).abs() < 1e-12,
+                        "{lm} lm for 14400 ({convention:?}, '{efficacy}', '{colour}')"
+                    );
+                    // The ignored efficacy is named in a warning.
+                    assert_eq!(
+                        f.desc
+                            .warnings
+                            .iter()
+                            .any(|w| w.message.contains("efficacy_lm_per_w")),
+                        !efficacy.is_empty()
+                    );
+                }
+            }
+            // A luminance reads back as the same cd/m².
+            let f = load_in(
+                "[[mesh]]\nfile = \"room.obj\"\nunits = \"mm\"\n[[light]]\nmaterial = \"lamp\"\n\
+                 luminance_cd_m2 = 2000\ncolour = [0.9, 1.0, 0.7]\n",
+                convention,
+            )
+            .unwrap();
+            let lamp = f.desc.materials.iter().find(|m| m.name == "lamp").unwrap();
+            let cd = convention.photometric(lamp.emission);
+            assert!((cd / 2000.0 - 1.0).abs() < 1e-12, "{cd} cd/m²");
+        }
+    }
+
+    #[test]
+    fn watts_read_back_as_watts() {
+        // 10 W of white from 0.25 m²: 10 W per channel, under either convention.
+        for convention in [Convention::RADIANCE, Convention::CIE_REC709] {
+            let f = load_in(
+                "[[mesh]]\nfile = \"room.obj\"\nunits = \"mm\"\n[[light]]\nmaterial = \"lamp\"\npower_w = 10\n",
+                &convention,
+            )
+            .unwrap();
+            let p = emitted(&f);
+            for c in 0..3 {
+                assert!((p.0[c] - 10.0).abs() < 1e-9, "{p:?}");
+            }
+        }
     }
 
     #[test]
@@ -499,6 +588,7 @@ o lamp\nusemtl lamp\nv 0 2000 0\nv 0 2000 -500\nv 500 2000 -500\nv 500 2000 0\nf
             b"[[mesh]]\nfile = \"../x.obj\"\n",
             "s.toml",
             false,
+            &Convention::RADIANCE,
             &mut |_, _| unreachable!(),
         )
         .unwrap_err();
@@ -507,6 +597,7 @@ o lamp\nusemtl lamp\nv 0 2000 0\nv 0 2000 -500\nv 500 2000 -500\nv 500 2000 0\nf
             b"[[mesh]]\nfile = \"/etc/x.obj\"\n",
             "s.toml",
             false,
+            &Convention::RADIANCE,
             &mut |_, _| unreachable!(),
         )
         .unwrap_err();
@@ -550,11 +641,17 @@ o lamp\nusemtl lamp\nv 0 2000 0\nv 0 2000 -500\nv 500 2000 -500\nv 500 2000 0\nf
                     _ => {}
                 }
             }
-            let r = parse_scene_file(&b, "scene.toml", false, &mut |path, scale| {
-                crate::obj::parse_obj(OBJ.as_bytes(), path, scale, &mut |_| {
-                    Ok(MTL.as_bytes().to_vec())
-                })
-            });
+            let r = parse_scene_file(
+                &b,
+                "scene.toml",
+                false,
+                &Convention::RADIANCE,
+                &mut |path, scale| {
+                    crate::obj::parse_obj(OBJ.as_bytes(), path, scale, &mut |_| {
+                        Ok(MTL.as_bytes().to_vec())
+                    })
+                },
+            );
             match r {
                 Ok(_) => ok += 1,
                 Err(e) => {

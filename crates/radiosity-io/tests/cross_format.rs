@@ -434,6 +434,7 @@ fn load_toml(model: &Model) -> SceneDesc {
         toml.as_bytes(),
         "cornell.toml",
         false,
+        &radiosity::photometry::Convention::RADIANCE,
         &mut |path, scale| {
             assert_eq!(scale, 1.0, "the meshes are in metres");
             let text = files

@@ -73,6 +73,27 @@ impl Convention {
         self.efficacy_lm_per_w * (w[0] * rgb.0[0] + w[1] * rgb.0[1] + w[2] * rgb.0[2])
     }
 
+    /// The luminous weight `w_R R + w_G G + w_B B` of an RGB triple (dimensionless).
+    pub fn luminous_weight(&self, rgb: Rgb) -> f64 {
+        let w = self.weights;
+        w[0] * rgb.0[0] + w[1] * rgb.0[1] + w[2] * rgb.0[2]
+    }
+
+    /// `colour` scaled to luminous weight 1, so that one watt of it is K lumens; `None`
+    /// for a colour without luminous weight (black), negative or non-finite.
+    pub fn unit_colour(&self, colour: Rgb) -> Option<Rgb> {
+        let w = self.luminous_weight(colour);
+        (w > 0.0 && colour.is_finite() && colour.min_channel() >= 0.0).then(|| colour / w)
+    }
+
+    /// The RGB radiometric value of `colour` whose photometric value is `photometric`
+    /// (lm → W, lux → W/m², cd/m² → W/(m² sr)): the inverse of [`Self::photometric`], so
+    /// that a quantity given in photometric units reads back unchanged.
+    pub fn radiometric(&self, photometric: f64, colour: Rgb) -> Option<Rgb> {
+        self.unit_colour(colour)
+            .map(|c| c * (photometric / self.efficacy_lm_per_w))
+    }
+
     /// Luminance (cd/m²) of a Lambertian surface of radiosity `b` (W/m²): `K Y(b) / π`.
     pub fn luminance_of_radiosity(&self, b: Rgb) -> f64 {
         self.photometric(b) / PI

@@ -41,11 +41,22 @@ pub fn build_scene(desc: &SceneDesc, mut show: impl FnMut(&Warning)) -> Result<S
 
 /// Read and build the scene, printing its warnings.
 pub fn load_scene(args: &SceneArgs, rep: &Reporter) -> Result<(SceneDesc, Scene, FileOptions)> {
+    load_scene_in(args, rep, &radiosity::photometry::Convention::RADIANCE)
+}
+
+/// [`load_scene`], the lights given in lm or cd/m² converted by `convention` (the one the
+/// results are reported in).
+pub fn load_scene_in(
+    args: &SceneArgs,
+    rep: &Reporter,
+    convention: &radiosity::photometry::Convention,
+) -> Result<(SceneDesc, Scene, FileOptions)> {
     let t = Instant::now();
     let loaded = crate::load::scene(
         args.scene.as_deref(),
         args.units.metres(),
         args.allow_outside_paths,
+        convention,
     )?;
     let (desc, options) = (loaded.desc, loaded.options);
     let scene = build_scene(&desc, |w| eprintln!("warning: {w}"))?;

@@ -1,7 +1,7 @@
 //! `radiosity photometry`: luminance and illuminance per element, a workplane
 //! illuminance grid and a false-colour view, from a solve or a saved solution.
 
-use super::{check_output_paths, load_saved, load_scene, solve_loaded, write_atomic};
+use super::{check_output_paths, load_saved, load_scene_in, solve_loaded, write_atomic};
 use crate::args::{CameraArgs, SceneArgs, SolveOptions};
 use crate::progress::Reporter;
 use anyhow::{bail, Context, Result};
@@ -161,9 +161,21 @@ struct Solved {
 
 /// Load a saved solution, or solve now; the camera (when wanted) is checked before any
 /// solving.
-fn solved(args: &PhotometryArgs, want_camera: bool, rep: &Reporter) -> Result<Solved> {
+fn solved(
+    args: &PhotometryArgs,
+    want_camera: bool,
+    convention: &Convention,
+    rep: &Reporter,
+) -> Result<Solved> {
     if let Some(sol) = &args.solution {
         let s = load_saved(sol, args.scene.scene.as_ref(), rep)?;
+        if *convention != Convention::RADIANCE {
+            eprintln!(
+                "warning: the saved solution's lights were converted from lm and cd/m² by the \
+                 Radiance convention when it was solved; under --convention cie they do not read \
+                 back as the lumens the scene gave (solve the scene file instead)"
+            );
+        }
         let camera = want_camera
             .then(|| crate::config::camera(&s.scene, &args.camera, s.metres_per_unit))
             .transpose()?;
@@ -174,7 +186,7 @@ fn solved(args: &PhotometryArgs, want_camera: bool, rep: &Reporter) -> Result<So
             camera,
         })
     } else {
-        let (desc, scene, file) = load_scene(&args.scene, rep)?;
+        let (desc, scene, file) = load_scene_in(&args.scene, rep, convention)?;
         let camera = want_camera
             .then(|| crate::config::camera(&scene, &args.camera, desc.metres_per_unit))
             .transpose()?;
@@ -289,7 +301,7 @@ pub fn run(args: &PhotometryArgs) -> Result<()> {
         None => None,
     };
     let rep = Reporter::new(false);
-    let s = solved(args, settings.is_some(), &rep)?;
+    let s = solved(args, settings.is_some(), &convention, &rep)?;
     let photometry = per_element(&s.solution, &convention)?;
     eprintln!(
         "photometry: {} (--convention {})",

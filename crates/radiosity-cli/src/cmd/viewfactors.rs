@@ -35,6 +35,7 @@ pub fn prepare(args: &SceneArgs, opts: &ViewFactorOptions, rep: &Reporter) -> Re
         args.scene.as_deref(),
         args.units.metres(),
         args.allow_outside_paths,
+        &radiosity::photometry::Convention::RADIANCE,
     )?;
     let desc = loaded.desc;
     desc.warnings.iter().for_each(|w| eprintln!("warning: {w}"));
