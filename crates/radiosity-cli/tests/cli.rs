@@ -234,15 +234,39 @@ fn degenerate_face() {
 }
 
 #[test]
-fn reflectance_of_one() {
+fn a_reflectance_of_one_is_clamped_with_a_warning_and_more_is_refused() {
     let dir = TempDir::new("reflectance");
     small_scene(&dir);
     dir.write("scene.mtl", GOOD_MTL.replace("Kd 0.7 0.7 0.7", "Kd 1 1 1"));
+    // White (1, 1, 1), as an OBJ's Kd or glTF's default baseColorFactor gives it: loaded,
+    // by `inspect` too, with a warning that names the clamp, the file and the material's
+    // line (its `newmtl`, 1, or its `Kd`, 2).
+    for cmd in [
+        &["inspect", "scene.obj"][..],
+        &["solve", "scene.obj", "--elements", "50"],
+    ] {
+        let run = radiosity(&dir, cmd);
+        assert!(run.status.success(), "{}", run.describe());
+        let out = format!("{}{}", run.stdout, run.stderr);
+        let warning = out
+            .lines()
+            .find(|l| l.contains("clamped to at most 0.95"))
+            .unwrap_or_else(|| panic!("no clamp warning:\n{}", run.describe()));
+        assert!(
+            (warning.contains("scene.mtl:1:") || warning.contains("scene.mtl:2:"))
+                && warning.contains("'white'")
+                && warning.contains("[[material]]"),
+            "{warning}"
+        );
+    }
+    // Above 1 is refused, naming the file and the line.
+    dir.write(
+        "scene.mtl",
+        GOOD_MTL.replace("Kd 0.7 0.7 0.7", "Kd 1.2 1 1"),
+    );
     let mut args = vec!["render", "scene.obj", "-o", "out.png"];
     args.extend_from_slice(SMALL);
-    let run = assert_fails_cleanly(&dir, &args, &["reflectance", "[0, 1)", "white"]);
-    // The message names the MTL file and a line of the material: its `newmtl` (1) or its
-    // `Kd` (2).
+    let run = assert_fails_cleanly(&dir, &args, &["reflectance", "[0, 1]", "white"]);
     let err = run.error_lines()[0];
     assert!(
         err.contains("scene.mtl:1:") || err.contains("scene.mtl:2:"),
@@ -446,12 +470,10 @@ fn shipped_cornell_obj() -> String {
 }
 
 #[test]
-fn shipped_cornell_box_is_rejected_for_its_materials() {
+fn shipped_cornell_box_is_rejected_for_its_light() {
     let text = shipped_cornell_obj();
     let mtl = Path::new(SHIPPED_CORNELL_OBJ).with_extension("mtl");
     let mtl_text = fs::read_to_string(&mtl).expect("the shipped cornell_box.mtl");
-    let white = line_of(&mtl_text, "newmtl white", 1);
-    let white_kd = line_of(&mtl_text, "Kd 1 1 1", white);
     let light = line_of(&mtl_text, "newmtl light", 1);
     let light_ka = line_of(&mtl_text, "Ka 20 20 20", light);
     assert!(text.contains("usemtl white"));
@@ -475,15 +497,10 @@ fn shipped_cornell_box_is_rejected_for_its_materials() {
             "-o",
             "out.png",
         ],
-        &["cornell_box.mtl", "reflectance", "[0, 1)"],
+        &["no emitter", "Ke r g b"],
     );
-    let err = run.error_lines()[0];
-    assert!(
-        err.contains(&format!("cornell_box.mtl:{white}:"))
-            || err.contains(&format!("cornell_box.mtl:{white_kd}:")),
-        "the reflectance error should name cornell_box.mtl:{white} or :{white_kd}:\n{}",
-        run.describe()
-    );
+    // (Its white, Kd 1 1 1, is clamped with a warning, not refused: the error is the
+    // light's.)
     // The warning that Ka is not emission, at the light's Ka line, even though the load
     // failed.
     let ka = run

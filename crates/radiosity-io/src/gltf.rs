@@ -24,8 +24,9 @@
 //!   used); `doubleSided` → [`MaterialDesc::two_sided`]; metallic and roughness are
 //!   ignored (one warning when any used material is metallic). Primitives without a
 //!   material get a 0.5 grey material named `"default"`, with one warning. Values are not
-//!   range-checked here beyond being finite and non-negative: `Scene::build` checks that
-//!   reflectances lie in [0, 1), so a white `baseColorFactor` of 1 is rejected there.
+//!   range-checked here beyond being finite and non-negative: `Scene::build` refuses
+//!   reflectances above 1 and clamps those from 0.95 to 1 (glTF's default white
+//!   `baseColorFactor` of 1) to 0.95, with a warning.
 //! * **Cameras.** Each node with a perspective camera gives a [`CameraDesc`]: the eye is
 //!   the node's world position, the target is one unit along the node's world −Z, up is
 //!   the node's world +Y. glTF's `yfov` is vertical; the horizontal field of view is
@@ -1971,6 +1972,27 @@ mod tests {
     const LAMP_TRIANGLES: [u32; 6] = [0, 2, 1, 0, 3, 2];
 
     /// A floor and an emitting quad above it, facing down.
+    #[test]
+    fn the_default_white_base_colour_loads_clamped_with_a_warning() {
+        // A material without pbrMetallicRoughness has glTF's default baseColorFactor of 1.
+        let (bin, mut doc) = room();
+        doc["materials"][0] = json!({"name": "floor"});
+        let desc = parse_gltf(&bin.glb(&mut doc), "test.glb", &mut no_files).unwrap();
+        assert_rgb(desc.materials[0].reflectance, [1.0, 1.0, 1.0]);
+        let scene = radiosity::scene::Scene::build(&desc).expect("white is clamped, not refused");
+        let w = scene
+            .warnings()
+            .iter()
+            .find(|w| w.message.contains("clamped to at most 0.95"))
+            .expect("a clamp warning");
+        assert!(w.message.contains("'floor'"), "{}", w.message);
+        let floor = (0..scene.geometry().faces.len())
+            .map(|f| scene.face_reflectance(radiosity::geometry::FaceId(f as u32)))
+            .find(|r| r.0[0] > 0.5)
+            .unwrap();
+        assert_rgb(floor, [0.95, 0.95, 0.95]);
+    }
+
     fn room() -> (Bin, Value) {
         let mut bin = Bin::default();
         let floor_p = bin.vec3(&FLOOR);

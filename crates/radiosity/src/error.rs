@@ -28,7 +28,7 @@ pub enum ErrorKind {
     /// A file could not be parsed (syntax, unknown keyword arguments, bad numbers).
     Parse,
     /// The scene is well formed but not valid for radiosity (degenerate faces, NaN
-    /// coordinates, reflectance outside [0, 1), no emitter, overlapping surfaces...).
+    /// coordinates, reflectance outside [0, 1], no emitter, overlapping surfaces...).
     InvalidScene,
     /// A setting is out of range (zero image size, negative tolerance...).
     InvalidConfig,

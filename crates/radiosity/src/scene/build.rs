@@ -112,6 +112,23 @@ pub(super) fn build(desc: &SceneDesc, solve_ready: bool) -> Result<Scene> {
             };
             if !material_used[fd.material as usize] {
                 check_material(mat)?;
+                if mat.reflectance.max_channel() >= WHITE_CLAMP {
+                    warnings.push(Warning {
+                        message: format!(
+                            "material '{}': reflectance ({}, {}, {}) is clamped to at most {} \
+                             per channel (a surface that reflects all light never lets a closed \
+                             scene settle; measured white paint is about 0.8). Give the \
+                             reflectance you mean in a TOML scene's [[material]] entry \
+                             (docs/scene-file.md)",
+                            mat.name,
+                            mat.reflectance.0[0],
+                            mat.reflectance.0[1],
+                            mat.reflectance.0[2],
+                            WHITE_CLAMP
+                        ),
+                        location: Some(mat.source.clone()),
+                    });
+                }
                 material_used[fd.material as usize] = true;
             }
             let size = pts.iter().map(|p| p.distance(pts[0])).fold(0.0, f64::max);
@@ -303,7 +320,7 @@ pub(super) fn build(desc: &SceneDesc, solve_ready: bool) -> Result<Scene> {
         .iter()
         .map(|m| Material {
             name: m.name.clone(),
-            reflectance: m.reflectance,
+            reflectance: m.reflectance.map(|c| c.min(WHITE_CLAMP)),
             emission: m.emission,
             two_sided: m.two_sided,
             specular: m.specular,
@@ -424,15 +441,21 @@ fn split_at_contacts(
     (out, split.contact_edges)
 }
 
+/// Reflectances from [`WHITE_CLAMP`] up to 1 (glTF's default white, an OBJ `Kd 1 1 1`)
+/// are clamped to it, with a warning: the solver would need ever more sweeps as ρ → 1 in a
+/// closed scene, and ρ = 1 never settles.
+pub const WHITE_CLAMP: f64 = 0.95;
+
 fn check_material(m: &super::desc::MaterialDesc) -> Result<()> {
     let r = m.reflectance;
-    if !r.is_finite() || r.min_channel() < 0.0 || r.max_channel() >= 1.0 {
+    if !r.is_finite() || r.min_channel() < 0.0 || r.max_channel() > 1.0 {
         return Err(Error::at(
             ErrorKind::InvalidScene,
             m.source.clone(),
             format!(
-                "material '{}': reflectance ({}, {}, {}) must lie in [0, 1) in every channel \
-                 (a reflectance of 1 or more creates energy; measured white paint is about 0.8)",
+                "material '{}': reflectance ({}, {}, {}) must lie in [0, 1] in every channel \
+                 (more than 1 creates energy; measured white paint is about 0.8; values from \
+                 {WHITE_CLAMP} to 1 are clamped to {WHITE_CLAMP})",
                 m.name, r.0[0], r.0[1], r.0[2]
             ),
         ));

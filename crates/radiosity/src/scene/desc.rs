@@ -51,7 +51,8 @@ pub struct FaceDesc {
 pub struct MaterialDesc {
     /// Name as given in the file.
     pub name: String,
-    /// Diffuse reflectance ρ per channel, linear RGB, each in [0, 1).
+    /// Diffuse reflectance ρ per channel, linear RGB, each in [0, 1] (values from
+    /// [`crate::scene::WHITE_CLAMP`] to 1 are clamped to it when the scene is built).
     pub reflectance: Rgb,
     /// Emitted radiance L_e per channel, W/(m² sr); the emitted exitance is π·L_e in W/m².
     pub emission: Rgb,

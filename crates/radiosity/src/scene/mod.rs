@@ -9,6 +9,7 @@ pub mod grading;
 pub mod presets;
 pub mod summary;
 
+pub use build::WHITE_CLAMP;
 pub use desc::*;
 pub use presets::cornell_box;
 
@@ -94,7 +95,7 @@ pub struct Scene {
 impl Scene {
     /// Validate a description and build the scene. This is the only validator: it checks
     /// coordinates (finite), faces (at least 3 vertices, non-zero area), materials
-    /// (reflectance in [0, 1), emission finite and ≥ 0), that something emits, that no
+    /// (reflectance in [0, 1], clamped to [`WHITE_CLAMP`] with a warning, emission finite and ≥ 0), that something emits, that no
     /// two faces overlap in one plane facing the same way, and the cameras. Non-planar
     /// polygons are split into triangles (with a warning); other polygons of more than 4
     /// vertices, or non-convex quads, are triangulated.
