@@ -11,7 +11,7 @@ Scenes (k = faces per wall edge, so every face is a (1/k m)² square):
   (x, z in [k//4, k-k//4]/k, height (k//2)/k, outward normals, floor cells under it
   removed): a closed enclosure with occlusion, rows must still sum to 1 (k >= 4).
 * ``cornell`` our built-in Cornell box (``radiosity viewfactors`` with no mesh), ours
-  only, at each ``--max-face-size`` in ``--cornell-sizes`` (mm). It is open at the
+  only, at each ``--max-face-size`` in ``--cornell-sizes`` (m). It is open at the
   front, so its rows sum to less than 1.
 
 Conventions: every matrix here is ``F[i, j]`` = fraction of the energy leaving face i
@@ -543,9 +543,9 @@ def main():
     ap.add_argument("--block-sizes", default=None,
                     help="sizes k for the occluded cube-with-block scene (k >= 4); "
                          "default: the --sizes that are >= 4; '' for none")
-    ap.add_argument("--cornell-sizes", default="none,100,50",
+    ap.add_argument("--cornell-sizes", default="none,0.1,0.05",
                     help="ours on the built-in Cornell box: --max-face-size values in "
-                         "mm, 'none' = without the flag; '' for none")
+                         "m, 'none' = without the flag; '' for none")
     ap.add_argument("--out", default=None, help="write the Markdown report here too")
     ap.add_argument("--binary", default=str(REPO / "target/release/radiosity"),
                     help="our CLI (default: target/release/radiosity of this repository)")
@@ -714,7 +714,7 @@ def main():
             d = work / f"cornell_{s}"
             d.mkdir(parents=True, exist_ok=True)
             args = [] if s == "none" else ["--max-face-size", s]
-            print(f"\n== built-in Cornell box, {'no --max-face-size' if not args else 'max face size ' + s + ' mm'}")
+            print(f"\n== built-in Cornell box, {'no --max-face-size' if not args else 'max face size ' + s + ' m'}")
             try:
                 r = run_ours(binary, args, d, a.timeout, env)
                 if r["rc"] != 0:
@@ -752,7 +752,7 @@ def main():
                    table(rows) if rows else "(no results)", ""]
     if crow:
         md += ["## Built-in Cornell box (ours only; open front, so rows sum to < 1; "
-               "k column = --max-face-size in mm)", "", table(crow), ""]
+               "k column = --max-face-size in m)", "", table(crow), ""]
     md += ["## Details", ""] + details + [""]
     text = "\n".join(md)
     print("\n" + text)

@@ -69,8 +69,8 @@ pub struct ViewFactorOptions {
     /// row sums to 1, weighted least squares; for closed enclosures only). Comma-separated.
     #[arg(long, value_enum, value_delimiter = ',', value_name = "LIST")]
     pub enforce: Vec<EnforceArg>,
-    /// Worker threads (default: all cores). Results do not depend on it.
-    #[arg(long, value_name = "N")]
+    /// Worker threads, 1 to 1024 (default: all cores). Results do not depend on it.
+    #[arg(long, value_name = "N", value_parser = parse_threads)]
     pub threads: Option<usize>,
 }
 
@@ -185,8 +185,8 @@ impl Units {
 
 #[derive(Args, Debug, Clone)]
 pub struct SolveOptions {
-    /// Largest element edge, in the scene file's unit (see --units; the Cornell box is in
-    /// mm; a .toml scene is in metres).
+    /// Largest element edge, in the scene file's unit (see --units; built-in scenes and
+    /// .toml scenes are in metres).
     #[arg(long, value_name = "LENGTH", conflicts_with = "elements")]
     pub max_element_size: Option<f64>,
     /// Target number of elements of the uniform mesh (the nearest count the meshing
@@ -245,8 +245,8 @@ pub struct SolveOptions {
     /// (emitted power / total area).
     #[arg(long, value_name = "W/M2")]
     pub hr_threshold: Option<f64>,
-    /// Worker threads (default: all cores). Results do not depend on it.
-    #[arg(long, value_name = "N")]
+    /// Worker threads, 1 to 1024 (default: all cores). Results do not depend on it.
+    #[arg(long, value_name = "N", value_parser = parse_threads)]
     pub threads: Option<usize>,
 }
 
@@ -276,10 +276,11 @@ pub enum SolverArg {
 
 #[derive(Args, Debug, Clone)]
 pub struct CameraArgs {
-    /// Eye position x,y,z (scene unit).
+    /// Eye position x,y,z, in the scene file's unit (see --units; built-in and .toml scenes:
+    /// metres, as `inspect` prints cameras).
     #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
     pub eye: Option<[f64; 3]>,
-    /// Point looked at x,y,z (scene unit).
+    /// Point looked at x,y,z, in the scene file's unit (built-in and .toml scenes: metres).
     #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
     pub target: Option<[f64; 3]>,
     /// Up direction x,y,z.
@@ -296,6 +297,20 @@ pub struct CameraArgs {
 
 fn parse_tone_map(s: &str) -> Result<radiosity::render::tonemap::ToneMap, String> {
     s.parse().map_err(|e: radiosity::Error| e.message)
+}
+
+/// Most worker threads accepted: far more than any machine's cores, and few enough that a
+/// mistyped count fails at once instead of spending seconds starting threads.
+pub const MAX_THREADS: usize = 1024;
+
+fn parse_threads(s: &str) -> Result<usize, String> {
+    match s.trim().parse::<usize>() {
+        Ok(n) if (1..=MAX_THREADS).contains(&n) => Ok(n),
+        Ok(n) => Err(format!("{n} threads: give 1 to {MAX_THREADS}")),
+        Err(_) => Err(format!(
+            "'{s}' is not a whole number of threads (1 to {MAX_THREADS})"
+        )),
+    }
 }
 
 fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
@@ -475,8 +490,8 @@ pub struct BenchArgs {
     /// Memory budget for the dense matrix, GiB.
     #[arg(long, default_value_t = 4.0)]
     pub memory_budget: f64,
-    /// Worker threads (default: all cores).
-    #[arg(long)]
+    /// Worker threads, 1 to 1024 (default: all cores).
+    #[arg(long, value_parser = parse_threads)]
     pub threads: Option<usize>,
 }
 

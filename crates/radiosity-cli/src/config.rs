@@ -157,6 +157,20 @@ pub fn camera(scene: &Scene, c: &CameraArgs, metres_per_unit: f64) -> Result<Cam
     let up = c.up.map(Vec3::from_array).unwrap_or(base.up);
     let fov = c.fov.unwrap_or(base.fov_degrees);
     let mut cam = Camera::look_at(eye, target, up, fov)?;
-    cam.name = base.name;
+    // Name the view actually used: the scene's camera, or what the flags made of it.
+    let changed = [
+        c.eye.is_some().then_some("--eye"),
+        c.target.is_some().then_some("--target"),
+        c.up.is_some().then_some("--up"),
+        c.fov.is_some().then_some("--fov"),
+    ]
+    .into_iter()
+    .flatten()
+    .collect::<Vec<_>>();
+    cam.name = if changed.is_empty() {
+        base.name
+    } else {
+        format!("{} with {}", base.name, changed.join(", "))
+    };
     Ok(cam)
 }

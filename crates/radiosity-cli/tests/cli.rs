@@ -742,7 +742,7 @@ fn solve_save_then_render_without_solving() {
         "-o",
         "c.exr",
         "--eye",
-        "100,273,-800",
+        "0.1,0.273,-0.8",
     ];
     args.extend_from_slice(&small);
     radiosity(&dir, &args)
@@ -1104,6 +1104,14 @@ fn help_texts() {
     );
     assert_fails_cleanly(&dir, &["paint"], &["paint"]);
     assert_fails_cleanly(&dir, &["render", "--no-such-flag"], &["--no-such-flag"]);
+    // A flag value out of range is a usage error too (exit 2, as the README says), found
+    // before anything runs: --threads takes 1 to 1024.
+    for bad in ["100000", "0"] {
+        let run = radiosity(&dir, &["solve", "--threads", bad, "--csv", "t.csv"]);
+        assert_eq!(run.status.code(), Some(2), "{}", run.describe());
+        assert!(run.stderr.contains("1024"), "{}", run.describe());
+        assert!(!dir.join("t.csv").exists());
+    }
 }
 
 /// `Cli`'s doc comment states the units, but `#[command(about, long_about = None)]`

@@ -91,7 +91,7 @@ impl Model {
     fn cornell() -> Model {
         let d = cornell_box_desc();
         let scale = d.metres_per_unit;
-        assert_eq!(scale, 0.001, "the preset is in millimetres");
+        assert_eq!(scale, 1.0, "the preset is in metres");
         let materials = d
             .materials
             .iter()

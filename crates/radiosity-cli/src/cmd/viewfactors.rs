@@ -290,8 +290,9 @@ pub fn run(args: &ViewFactorArgs) -> Result<()> {
         if grouping.is_some() { "groups" } else { "faces" },
         report.faces,
         report.nnz,
-        report.row_sum_min,
-        report.row_sum_max,
+        // + 0.0: a row sum of −0 (an empty row's sum of signed zeros) prints as 0.
+        report.row_sum_min + 0.0,
+        report.row_sum_max + 0.0,
         report.closure_error_max,
         report.reciprocity_error,
         report.entry_error_max,

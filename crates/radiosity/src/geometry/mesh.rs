@@ -294,7 +294,12 @@ impl Mesh {
         if total > i32::MAX as usize {
             return Err(Error::new(
                 ErrorKind::InvalidConfig,
-                format!("{total} elements is more than this engine supports (2^31)"),
+                format!(
+                    "{total} elements is more than this engine supports (2^31): elements of at \
+                     most {h:.3e} m on a scene {:.3e} m across; is the element size in the \
+                     scene's length unit (a size in millimetres given to a scene in metres)?",
+                    geo.bounds().diagonal()
+                ),
             ));
         }
         Ok(Self::subdivide(geo, &ec, h, total))

@@ -65,13 +65,10 @@ pub(crate) fn light_steps(scene: &Scene) -> Vec<[f64; 2]> {
             continue;
         }
         emitted += m.sum() * face.area;
+        let (p, k) = g.face_points(FaceId(f as u32));
         emitters.push(Emitter {
             face: f,
-            points: face
-                .indices()
-                .iter()
-                .map(|&v| g.positions[v as usize])
-                .collect(),
+            points: p[..k].to_vec(),
             normal: face.normal,
             exitance: m.0,
         });
@@ -110,11 +107,8 @@ fn face_steps(scene: &Scene, g: &Geometry, f: usize, emitters: &[Emitter]) -> Op
     if face.hidden || rho.max_channel() <= 0.0 || !scene.face_emission(fid).is_zero() {
         return None;
     }
-    let pts: Vec<Vec3> = face
-        .indices()
-        .iter()
-        .map(|&v| g.positions[v as usize])
-        .collect();
+    let (p, k) = g.face_points(fid);
+    let pts = &p[..k];
     let n = face.normal;
     let mut clipped = Vec::with_capacity(8);
     let mut b = [[0.0f64; SAMPLES]; SAMPLES];
@@ -122,7 +116,7 @@ fn face_steps(scene: &Scene, g: &Geometry, f: usize, emitters: &[Emitter]) -> Op
         for (j, value) in row.iter_mut().enumerate() {
             let u = (i as f64 + 0.5) / SAMPLES as f64;
             let v = (j as f64 + 0.5) / SAMPLES as f64;
-            let x = point_at(&pts, u, v);
+            let x = point_at(pts, u, v);
             let mut sum = 0.0;
             for em in emitters {
                 if em.face == f || (x - em.points[0]).dot(em.normal) <= 0.0 {

@@ -18,10 +18,12 @@ pub const CORNELL_RED: Rgb = Rgb::new(0.570068, 0.0430135, 0.0443706);
 /// Emitted radiance of the light, W/(m² sr).
 pub const CORNELL_LIGHT_RADIANCE: Rgb = Rgb::new(18.387, 13.9873, 6.75357);
 
-/// The Cornell box as a scene description, in millimetres (metres_per_unit = 0.001).
+/// The Cornell box as a scene description, in metres (metres_per_unit = 1, as every
+/// length a user gives a built-in scene).
 ///
-/// Geometry from the Cornell Box data (y up, open at the front, camera at
-/// (278, 273, −800) looking along +z, 35 mm lens on 25 mm film). The light lies in the
+/// Geometry from the Cornell Box data, given there in millimetres and converted (y up,
+/// open at the front, camera at (0.278, 0.273, −0.8) m looking along +z, 35 mm lens on
+/// 25 mm film). Comments below give the data's millimetres. The light lies in the
 /// ceiling plane at y = 548.8 and its rectangle is cut out of the ceiling, which is
 /// therefore eight quads around it sharing vertices. The slightly non-planar red wall
 /// (3.2 mm) is split into two triangles 0-1-2 / 0-2-3 when the scene is built.
@@ -228,6 +230,17 @@ pub fn cornell_box_desc() -> SceneDesc {
         // 35 mm focal length on 25 mm film: 2 atan(12.5 / 35) ≈ 39.31°.
         fov_degrees: 2.0 * (12.5f64 / 35.0).atan().to_degrees(),
     });
+    // The data are in millimetres; every length a user gives a built-in scene is in
+    // metres, as the engine's.
+    let s = d.metres_per_unit;
+    for p in &mut d.positions {
+        *p = *p * s;
+    }
+    for c in &mut d.cameras {
+        c.eye = c.eye * s;
+        c.target = c.target * s;
+    }
+    d.metres_per_unit = 1.0;
     d
 }
 
