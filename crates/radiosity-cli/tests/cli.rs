@@ -1436,3 +1436,88 @@ fn hierarchical_solver_and_builtin_scenes() {
         &["--hr-threshold", "W/m²"],
     );
 }
+
+#[test]
+fn outputs_are_all_or_nothing_and_checked_before_the_solve() {
+    let dir = TempDir::new("all-or-nothing");
+    // An output that cannot be written fails the run before it computes (no solve
+    // phase is reported), and the writable one is not left behind.
+    let run = assert_fails_cleanly(
+        &dir,
+        &[
+            "solve",
+            "--elements",
+            "50",
+            "--csv",
+            "ok.csv",
+            "--json",
+            "/sys/x.json",
+        ],
+        &["/sys/x.json"],
+    );
+    assert!(!run.stderr.contains("form_factors"), "{}", run.describe());
+    // One path for two outputs is refused (also when written differently), not
+    // silently overwritten.
+    assert_fails_cleanly(
+        &dir,
+        &[
+            "solve",
+            "--elements",
+            "50",
+            "--csv",
+            "same.csv",
+            "--json",
+            "same.csv",
+        ],
+        &["same.csv", "two different outputs"],
+    );
+    assert_fails_cleanly(
+        &dir,
+        &[
+            "solve",
+            "--elements",
+            "50",
+            "--csv",
+            "a.csv",
+            "--json",
+            "./a.csv",
+        ],
+        &["two different outputs"],
+    );
+    assert_fails_cleanly(
+        &dir,
+        &[
+            "photometry",
+            "--elements",
+            "50",
+            "--elements-csv",
+            "p.csv",
+            "--grid",
+            "/sys/g.csv",
+            "--grid-height",
+            "0.4",
+        ],
+        &["/sys/g.csv"],
+    );
+    // A good run writes all of them, and no temporary file stays.
+    let run = radiosity(
+        &dir,
+        &[
+            "solve",
+            "--elements",
+            "50",
+            "--csv",
+            "a.csv",
+            "--json",
+            "b.json",
+            "--save",
+            "c.sol",
+        ],
+    );
+    run.assert_ok();
+    let expected: BTreeSet<String> = ["a.csv", "b.json", "c.sol"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    assert_eq!(dir.entries(), expected);
+}

@@ -2,7 +2,7 @@
 //! of a mesh — net flux (W/m²), power (W) and temperature (K) per face and per group.
 
 use super::viewfactors::{compute, csv_field, prepare};
-use super::{check_output_paths, write_atomic};
+use super::{check_output_paths, Outputs};
 use crate::args::HeatArgs;
 use crate::progress::Reporter;
 use anyhow::{bail, Context, Result};
@@ -85,6 +85,7 @@ pub fn run(args: &HeatArgs) -> Result<()> {
             power / area
         ));
     }
+    let mut out = Outputs::new();
     if let Some(p) = &args.output {
         let mut s = String::from(
             "index,group,area_m2,emissivity,condition,temperature_K,net_flux_W_per_m2,net_power_W,radiosity_W_per_m2,irradiance_W_per_m2\n",
@@ -108,11 +109,12 @@ pub fn run(args: &HeatArgs) -> Result<()> {
                 sol.irradiance[i]
             ));
         }
-        write_atomic(p, s.as_bytes())?;
-        eprintln!("wrote {}", p.display());
+        out.bytes(p, s.as_bytes())?;
     }
     if let Some(p) = &args.groups {
-        write_atomic(p, group_csv.as_bytes())?;
+        out.bytes(p, group_csv.as_bytes())?;
+    }
+    for p in out.commit()? {
         eprintln!("wrote {}", p.display());
     }
     Ok(())

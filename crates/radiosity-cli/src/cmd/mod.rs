@@ -264,21 +264,41 @@ fn print_uniform_form_factors(config: &Config, o: &Outcome) {
     );
 }
 
+/// Check every output path of a command before it computes: each writable (its folder
+/// exists and takes a new file), none a folder, and no path given twice (compared after
+/// resolving the folder, so `a.csv` and `./a.csv` are the same file).
 pub fn check_output_paths(paths: &[&Path]) -> Result<()> {
-    for (k, p) in paths.iter().enumerate() {
+    let mut seen: Vec<std::path::PathBuf> = Vec::new();
+    for p in paths {
         check_output_path(p)?;
-        if paths[..k].iter().any(|q| q == p) {
+        let key = resolved(p);
+        if seen.contains(&key) {
             bail!("{} is given for two different outputs", p.display());
         }
+        seen.push(key);
     }
     Ok(())
 }
 
-pub fn check_output_path(path: &Path) -> Result<()> {
-    let dir = match path.parent() {
+/// The folder of an output path, `.` for a bare file name.
+fn folder_of(path: &Path) -> &Path {
+    match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
-    };
+    }
+}
+
+/// The path with its folder resolved (symlinks, `..`), for comparing outputs.
+fn resolved(path: &Path) -> std::path::PathBuf {
+    let dir = std::fs::canonicalize(folder_of(path)).unwrap_or_else(|_| folder_of(path).into());
+    match path.file_name() {
+        Some(n) => dir.join(n),
+        None => dir,
+    }
+}
+
+pub fn check_output_path(path: &Path) -> Result<()> {
+    let dir = folder_of(path);
     if !dir.is_dir() {
         bail!(
             "cannot write {}: the folder {} does not exist",
@@ -289,54 +309,108 @@ pub fn check_output_path(path: &Path) -> Result<()> {
     if path.is_dir() {
         bail!("cannot write {}: it is a folder", path.display());
     }
+    // That the folder takes a new file: made and removed again at once.
+    let probe = temporary_beside(path, "probe");
+    match std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&probe)
+    {
+        Ok(_) => {
+            let _ = std::fs::remove_file(&probe);
+        }
+        Err(e) => bail!("cannot write {}: {e}", path.display()),
+    }
     Ok(())
 }
 
-/// Write a whole file at once: to a temporary file beside it, then renamed into place, so
-/// a failure never leaves a partial output.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => std::path::PathBuf::from("."),
-    };
+/// A hidden file name beside `path` for this process, `.NAME.KIND<pid>`.
+fn temporary_beside(path: &Path, kind: &str) -> std::path::PathBuf {
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().to_string())
         .unwrap_or_else(|| "out".into());
-    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    let res = std::fs::write(&tmp, bytes).and_then(|_| std::fs::rename(&tmp, path));
-    if res.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    res.with_context(|| format!("cannot write {}", path.display()))
+    folder_of(path).join(format!(".{name}.{kind}{}", std::process::id()))
 }
 
-/// Write a file by streaming into a temporary file beside it, renamed into place only when
-/// everything was written, so a failure never leaves a partial output.
-pub fn write_atomic_with(
-    path: &Path,
-    write: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
-) -> Result<()> {
-    use std::io::Write;
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => std::path::PathBuf::from("."),
-    };
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().to_string())
-        .unwrap_or_else(|| "out".into());
-    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    let res = std::fs::File::create(&tmp).and_then(|f| {
-        let mut w = std::io::BufWriter::with_capacity(1 << 20, f);
-        write(&mut w)?;
-        w.flush()?;
-        w.get_ref().sync_all()?;
-        drop(w);
-        std::fs::rename(&tmp, path)
-    });
-    if res.is_err() {
-        let _ = std::fs::remove_file(&tmp);
+/// All the output files of one run, written all or nothing: each is written in full to a
+/// temporary file beside its target when staged; [`Outputs::commit`] renames them all into
+/// place. Should staging or a rename fail, or the run end without a commit, every
+/// temporary is removed, and so is every output this run had already renamed, so that
+/// no output of a failed run is left.
+#[derive(Default)]
+pub struct Outputs {
+    staged: Vec<(std::path::PathBuf, std::path::PathBuf)>,
+}
+
+impl Outputs {
+    pub fn new() -> Outputs {
+        Outputs::default()
     }
-    res.with_context(|| format!("cannot write {}", path.display()))
+
+    /// Stage `bytes` for `path`.
+    pub fn bytes(&mut self, path: &Path, bytes: &[u8]) -> Result<()> {
+        self.with(path, |w| {
+            use std::io::Write;
+            w.write_all(bytes)
+        })
+    }
+
+    /// Stage the file `write` streams for `path`.
+    pub fn with(
+        &mut self,
+        path: &Path,
+        write: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
+    ) -> Result<()> {
+        use std::io::Write;
+        let tmp = temporary_beside(path, "tmp");
+        let res = std::fs::File::create(&tmp).and_then(|f| {
+            let mut w = std::io::BufWriter::with_capacity(1 << 20, f);
+            write(&mut w)?;
+            w.flush()?;
+            w.get_ref().sync_all()
+        });
+        if let Err(e) = res {
+            let _ = std::fs::remove_file(&tmp);
+            return Err(anyhow::Error::new(e).context(format!("cannot write {}", path.display())));
+        }
+        self.staged.push((tmp, path.to_path_buf()));
+        Ok(())
+    }
+
+    /// Rename every staged file into place; the paths written, in staging order.
+    pub fn commit(mut self) -> Result<Vec<std::path::PathBuf>> {
+        let staged = std::mem::take(&mut self.staged);
+        let mut done: Vec<std::path::PathBuf> = Vec::new();
+        for (k, (tmp, path)) in staged.iter().enumerate() {
+            if let Err(e) = std::fs::rename(tmp, path) {
+                for p in &done {
+                    let _ = std::fs::remove_file(p);
+                }
+                for (t, _) in &staged[k..] {
+                    let _ = std::fs::remove_file(t);
+                }
+                return Err(
+                    anyhow::Error::new(e).context(format!("cannot write {}", path.display()))
+                );
+            }
+            done.push(path.clone());
+        }
+        Ok(done)
+    }
+}
+
+impl Drop for Outputs {
+    fn drop(&mut self) {
+        for (tmp, _) in &self.staged {
+            let _ = std::fs::remove_file(tmp);
+        }
+    }
+}
+
+/// Write one file at once (see [`Outputs`]): a failure never leaves a partial output.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let mut out = Outputs::new();
+    out.bytes(path, bytes)?;
+    out.commit().map(|_| ())
 }

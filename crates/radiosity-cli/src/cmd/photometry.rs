@@ -1,7 +1,7 @@
 //! `radiosity photometry`: luminance and illuminance per element, a workplane
 //! illuminance grid and a false-colour view, from a solve or a saved solution.
 
-use super::{check_output_paths, load_saved, load_scene_in, solve_loaded, write_atomic};
+use super::{check_output_paths, load_saved, load_scene_in, solve_loaded, Outputs};
 use crate::args::{CameraArgs, SceneArgs, SolveOptions};
 use crate::progress::Reporter;
 use anyhow::{bail, Context, Result};
@@ -399,8 +399,11 @@ pub fn run(args: &PhotometryArgs) -> Result<()> {
         );
         files.push((p, png));
     }
-    for (p, bytes) in files {
-        write_atomic(p, &bytes)?;
+    let mut out = Outputs::new();
+    for (p, bytes) in &files {
+        out.bytes(p, bytes)?;
+    }
+    for p in out.commit()? {
         eprintln!("wrote {}", p.display());
     }
     Ok(())

@@ -1,6 +1,6 @@
 //! `radiosity render`: solve (or load a saved solution) and write an image.
 
-use super::{check_output_path, load_saved, load_scene, solve_loaded, write_atomic};
+use super::{check_output_path, load_saved, load_scene, solve_loaded, Outputs};
 use crate::args::{RenderArgs, Renderer};
 use crate::progress::Reporter;
 use anyhow::{bail, Result};
@@ -209,8 +209,16 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             encode(&img, format, args.exposure, args.tone_map)?,
         ));
     }
-    for (path, bytes, name) in &files {
-        write_atomic(path, bytes)?;
+    // All or nothing: every image staged, then all renamed into place.
+    let mut staged = Outputs::new();
+    for (path, bytes, _) in &files {
+        staged.bytes(path, bytes)?;
+    }
+    for (p, b) in &bounce_files {
+        staged.bytes(p, b)?;
+    }
+    staged.commit()?;
+    for (path, _, name) in &files {
         eprintln!(
             "wrote {} ({}×{}, {}×{} samples per pixel, {}, {}, camera '{}')",
             path.display(),
@@ -233,8 +241,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             name
         );
     }
-    for (p, b) in bounce_files {
-        write_atomic(&p, &b)?;
+    for (p, _) in &bounce_files {
         eprintln!("wrote {}", p.display());
     }
     Ok(())

@@ -1,6 +1,6 @@
 //! `radiosity solve`: per-element CSV, JSON summary, saved solution.
 
-use super::{check_output_path, solve_scene, write_atomic};
+use super::{check_output_paths, solve_scene, Outputs};
 use crate::args::SolveArgs;
 use crate::progress::Reporter;
 use anyhow::Result;
@@ -8,9 +8,12 @@ use radiosity_io::solution::{self, SavedSolution};
 use std::time::Instant;
 
 pub fn run(args: &SolveArgs) -> Result<()> {
-    for p in [&args.csv, &args.json, &args.save].into_iter().flatten() {
-        check_output_path(p)?;
-    }
+    let paths: Vec<&std::path::Path> = [&args.csv, &args.json, &args.save]
+        .into_iter()
+        .flatten()
+        .map(|p| p.as_path())
+        .collect();
+    check_output_paths(&paths)?;
     let rep = Reporter::new(false);
     let start = Instant::now();
     let s = solve_scene(&args.scene, &args.solve, &rep)?;
@@ -52,8 +55,11 @@ pub fn run(args: &SolveArgs) -> Result<()> {
         text.push('\n');
         files.push((p, text.into_bytes()));
     }
-    for (p, bytes) in files {
-        write_atomic(p, &bytes)?;
+    let mut out = Outputs::new();
+    for (p, bytes) in &files {
+        out.bytes(p, bytes)?;
+    }
+    for p in out.commit()? {
         eprintln!("wrote {}", p.display());
     }
     Ok(())

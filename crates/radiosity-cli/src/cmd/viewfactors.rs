@@ -2,7 +2,7 @@
 //! report. Also what `radiosity heat` shares: loading a mesh for view factors and
 //! computing them with a progress bar.
 
-use super::{check_output_paths, write_atomic, write_atomic_with};
+use super::{check_output_paths, Outputs};
 use crate::args::{EnforceArg, OcclusionArg, SceneArgs, ViewFactorArgs, ViewFactorOptions};
 use crate::progress::Reporter;
 use anyhow::{bail, Context, Result};
@@ -320,17 +320,17 @@ pub fn run(args: &ViewFactorArgs) -> Result<()> {
         indices,
         data: values,
     };
-    write_atomic_with(&args.output, |w| {
+    // All or nothing: every file staged beside its target, then all renamed into place.
+    let mut out = Outputs::new();
+    out.with(&args.output, |w| {
         matrix::write_matrix(w, format, &m, &comment)
     })?;
-    eprintln!("wrote {} ({})", args.output.display(), format.name());
     if let (Some(p), Some(f)) = (&args.errors, err_format) {
         let e: Vec<f64> = errors.iter().map(|&x| x as f64).collect();
         let m = CsrRef { data: &e, ..m };
         let mut c = comment.clone();
         c[0] = "estimated absolute error of each F_ij (dimensionless)".into();
-        write_atomic_with(p, |w| matrix::write_matrix(w, f, &m, &c))?;
-        eprintln!("wrote {}", p.display());
+        out.with(p, |w| matrix::write_matrix(w, f, &m, &c))?;
     }
     if let Some(p) = &args.rows {
         let mut s = String::from("index,group,input_face,area_m2,row_sum,row_sum_error\n");
@@ -349,10 +349,8 @@ pub fn run(args: &ViewFactorArgs) -> Result<()> {
                 err
             ));
         }
-        write_atomic(p, s.as_bytes())?;
-        eprintln!("wrote {}", p.display());
+        out.bytes(p, s.as_bytes())?;
     }
-    rep.record("write", t.elapsed());
     if let Some(p) = &args.report {
         let json = serde_json::json!({
             "rows": vf.len(),
@@ -386,8 +384,16 @@ pub fn run(args: &ViewFactorArgs) -> Result<()> {
         });
         let mut text = serde_json::to_string_pretty(&json)?;
         text.push('\n');
-        write_atomic(p, text.as_bytes())?;
-        eprintln!("wrote {}", p.display());
+        out.bytes(p, text.as_bytes())?;
+    }
+    let written = out.commit()?;
+    rep.record("write", t.elapsed());
+    for p in written {
+        if p == args.output {
+            eprintln!("wrote {} ({})", p.display(), format.name());
+        } else {
+            eprintln!("wrote {}", p.display());
+        }
     }
     Ok(())
 }
