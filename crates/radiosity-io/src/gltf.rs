@@ -19,9 +19,9 @@
 //!   ignored (the rest pose is used), with a warning.
 //! * **Materials** (diffuse only), converted when a primitive first uses them:
 //!   reflectance = `baseColorFactor.rgb` × the average linear colour of the
-//!   `baseColorTexture` (PNG texels are sRGB-decoded before averaging; a JPEG or
-//!   otherwise undecodable or unreadable texture gives a warning and the factor alone is
-//!   used); `doubleSided` → [`MaterialDesc::two_sided`]; metallic and roughness are
+//!   `baseColorTexture` (PNG and JPEG texels are sRGB-decoded before averaging,
+//!   [`crate::texture`]; an undecodable or unreadable texture gives a warning and the
+//!   factor alone is used); `doubleSided` → [`MaterialDesc::two_sided`]; metallic and roughness are
 //!   ignored (one warning when any used material is metallic). Primitives without a
 //!   material get a 0.5 grey material named `"default"`, with one warning. Values are not
 //!   range-checked here beyond being finite and non-negative: `Scene::build` refuses
@@ -88,9 +88,6 @@ pub const MAX_FACES: usize = 1 << 28;
 
 /// Most elements an accessor without a buffer view (all zeros, maybe sparse) may declare.
 const MAX_UNBACKED_ELEMENTS: u64 = 1 << 24;
-
-/// Largest allocation a texture decode may make.
-const MAX_TEXTURE_ALLOC: u64 = 256 << 20;
 
 /// Extensions that change nothing we read, or that we implement.
 const SUPPORTED_EXTENSIONS: &[&str] = &["KHR_materials_emissive_strength", "KHR_mesh_quantization"];
@@ -1119,14 +1116,14 @@ impl<'a> Loader<'a, '_> {
         let average = match bytes {
             Err(reason) => Err(format!("cannot be read: {reason}")),
             Ok(bytes) => {
-                if bytes.starts_with(b"\x89PNG\r\n\x1a\n") {
-                    average_png(&bytes).map_err(|e| format!("is not a readable PNG: {e}"))
-                } else if bytes.starts_with(b"\xFF\xD8\xFF") {
-                    Err("is a JPEG, which is not decoded".to_owned())
+                if let Some(format) = crate::texture::format_of(&bytes) {
+                    crate::texture::average_linear(&bytes, false).map_err(|e| {
+                        format!("is not a readable {}: {e}", crate::texture::name_of(format))
+                    })
                 } else {
                     let mime = image.mime_type.as_ref().map(|m| m.0.as_str());
                     Err(format!(
-                        "is not a PNG{}",
+                        "is not a PNG, JPEG or EXR{}",
                         mime.map_or(String::new(), |m| format!(" (its type is {})", show(m)))
                     ))
                 }
@@ -1552,54 +1549,6 @@ fn component_name(c: ComponentType) -> &'static str {
     }
 }
 
-/// sRGB transfer function, decoding: encoded value in [0, 1] → linear.
-fn srgb_to_linear(c: f64) -> f64 {
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
-}
-
-/// The average linear RGB of a PNG whose texels are sRGB-encoded (alpha is ignored).
-fn average_png(bytes: &[u8]) -> std::result::Result<Rgb, String> {
-    use ::image::DynamicImage;
-    let mut reader =
-        ::image::ImageReader::with_format(std::io::Cursor::new(bytes), ::image::ImageFormat::Png);
-    let mut limits = ::image::Limits::default();
-    limits.max_alloc = Some(MAX_TEXTURE_ALLOC);
-    reader.limits(limits);
-    let image = reader.decode().map_err(|e| e.to_string())?;
-    let texels = u64::from(image.width()) * u64::from(image.height());
-    if texels == 0 {
-        return Err("it has no texels".to_owned());
-    }
-    let mut sum = [0.0f64; 3];
-    match image {
-        DynamicImage::ImageLuma8(_)
-        | DynamicImage::ImageLumaA8(_)
-        | DynamicImage::ImageRgb8(_)
-        | DynamicImage::ImageRgba8(_) => {
-            let table: Vec<f64> = (0..=255u8)
-                .map(|v| srgb_to_linear(f64::from(v) / 255.0))
-                .collect();
-            for texel in image.to_rgb8().pixels() {
-                for (s, &v) in sum.iter_mut().zip(texel.0.iter()) {
-                    *s += table.get(usize::from(v)).copied().unwrap_or(0.0);
-                }
-            }
-        }
-        _ => {
-            for texel in image.to_rgb32f().pixels() {
-                for (s, &v) in sum.iter_mut().zip(texel.0.iter()) {
-                    *s += srgb_to_linear(f64::from(v).clamp(0.0, 1.0));
-                }
-            }
-        }
-    }
-    Ok(Rgb(sum) / texels as f64)
-}
-
 /// Decodes a `data:[<type>][;base64],<data>` URI.
 fn decode_data_uri(uri: &str) -> std::result::Result<Vec<u8>, String> {
     let rest = uri.get(5..).unwrap_or_default();
@@ -1772,6 +1721,7 @@ fn show_bytes(bytes: &[u8]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::texture::srgb_to_linear;
     use serde_json::{json, Value};
 
     fn b64(bytes: &[u8]) -> String {

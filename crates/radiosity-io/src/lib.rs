@@ -15,3 +15,4 @@ pub mod photometry;
 pub mod report;
 pub mod scene_file;
 pub mod solution;
+pub mod texture;

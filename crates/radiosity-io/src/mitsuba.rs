@@ -1018,7 +1018,7 @@ impl Loader<'_> {
                 };
                 Value::Colour(
                     if tag == "srgb" {
-                        v.map(srgb_to_linear)
+                        v.map(crate::texture::srgb_to_linear)
                     } else {
                         v
                     },
@@ -2118,7 +2118,7 @@ impl Loader<'_> {
                 let raw = props.boolean("raw")?.unwrap_or(false);
                 props.ignore(&["filter_type", "wrap_mode", "format", "to_uv"]);
                 let (path, bytes) = self.read_relative(e, &filename)?;
-                match bytes.and_then(|b| image_average(&b, raw)) {
+                match bytes.and_then(|b| crate::texture::average_linear(&b, raw)) {
                     Ok(rgb) => Texture {
                         rgb,
                         note: format!(
@@ -2835,36 +2835,6 @@ fn hex_colour(text: &str) -> Option<Rgb> {
             .map(|v| f64::from(v) / 255.0)
     };
     Some(Rgb::new(c(0)?, c(2)?, c(4)?))
-}
-
-fn srgb_to_linear(v: f64) -> f64 {
-    if v <= 0.04045 {
-        v / 12.92
-    } else {
-        ((v + 0.055) / 1.055).powf(2.4)
-    }
-}
-
-/// Mean linear colour of a PNG or EXR image.
-fn image_average(bytes: &[u8], raw: bool) -> Result<Rgb, String> {
-    let img = ::image::load_from_memory(bytes).map_err(|e| e.to_string())?;
-    let float = matches!(
-        img.color(),
-        ::image::ColorType::Rgb32F | ::image::ColorType::Rgba32F
-    );
-    let rgb = img.to_rgb32f();
-    let n = f64::from(rgb.width()) * f64::from(rgb.height());
-    if n == 0.0 {
-        return Err("the image is empty".into());
-    }
-    let mut sum = [0.0f64; 3];
-    for p in rgb.pixels() {
-        for (s, &v) in sum.iter_mut().zip(&p.0) {
-            let v = f64::from(v);
-            *s += if float || raw { v } else { srgb_to_linear(v) };
-        }
-    }
-    Ok(Rgb(sum.map(|s| s / n)))
 }
 
 /// `toWorld` → `to_world`.
@@ -3636,7 +3606,7 @@ mod tests {
             "{r:?}"
         );
         assert!(
-            (r[2] - 0.5 * srgb_to_linear(128.0 / 255.0)).abs() < 1e-6,
+            (r[2] - 0.5 * crate::texture::srgb_to_linear(128.0 / 255.0)).abs() < 1e-6,
             "{r:?}"
         );
         let r = material(&d, &d.objects[1]).reflectance.0;
