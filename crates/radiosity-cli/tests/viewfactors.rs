@@ -1133,6 +1133,25 @@ fn heat_in_the_unit_cube() {
     );
     let h = read_heat(&dir.join("T.csv"));
     assert_eq!(h.group, WALLS);
+    // Each row says where it lies: the cube's faces are its input faces 0..5, and their
+    // centroids are the wall centres (one coordinate 0 or 1, the others 0.5).
+    let t = read_csv(&dir.join("T.csv"));
+    assert_eq!(
+        numbers(&column(&t, "input_face")),
+        [0.0, 1.0, 2.0, 3.0, 4.0, 5.0]
+    );
+    let cx = numbers(&column(&t, "centroid_x_m"));
+    let cy = numbers(&column(&t, "centroid_y_m"));
+    let cz = numbers(&column(&t, "centroid_z_m"));
+    for w in 0..6 {
+        let c = [cx[w], cy[w], cz[w]];
+        let halves = c.iter().filter(|&&v| (v - 0.5).abs() < 1e-12).count();
+        let sides = c
+            .iter()
+            .filter(|&&v| v.abs() < 1e-12 || (v - 1.0).abs() < 1e-12)
+            .count();
+        assert_eq!((halves, sides), (2, 1), "face {w} centroid {c:?}");
+    }
     // A gray floor seeing only black walls: q = ε σ (T⁴ − T_w⁴).
     let q = 0.8 * SIGMA * (1000f64.powi(4) - 300f64.powi(4));
     assert!(

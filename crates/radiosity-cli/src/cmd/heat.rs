@@ -88,7 +88,7 @@ pub fn run(args: &HeatArgs) -> Result<()> {
     let mut out = Outputs::new();
     if let Some(p) = &args.output {
         let mut s = String::from(
-            "index,group,area_m2,emissivity,condition,temperature_K,net_flux_W_per_m2,net_power_W,radiosity_W_per_m2,irradiance_W_per_m2\n",
+            "index,group,input_face,centroid_x_m,centroid_y_m,centroid_z_m,area_m2,emissivity,condition,temperature_K,net_flux_W_per_m2,net_power_W,radiosity_W_per_m2,irradiance_W_per_m2\n",
         );
         for i in 0..vf.len() {
             let c = &conditions[i];
@@ -97,9 +97,19 @@ pub fn run(args: &HeatArgs) -> Result<()> {
                 Condition::NetFlux(_) => "flux",
                 Condition::Adiabatic => "adiabatic",
             };
+            // Where the row lies, so that a subdivided mesh (--max-face-size) maps back
+            // onto the geometry: the input face it came from and its centroid.
+            let (pts, k) = prepared
+                .geometry
+                .face_points(radiosity::geometry::FaceId(i as u32));
+            let c3 = radiosity::geometry::polygon::centroid(&pts[..k]);
             s.push_str(&format!(
-                "{i},{},{},{},{kind},{},{},{},{},{}\n",
+                "{i},{},{},{},{},{},{},{},{kind},{},{},{},{},{}\n",
                 csv_field(groups[i]),
+                prepared.parent[i].0,
+                c3.x,
+                c3.y,
+                c3.z,
                 vf.areas()[i],
                 c.emissivity,
                 sol.temperature[i],
