@@ -1521,3 +1521,16 @@ fn outputs_are_all_or_nothing_and_checked_before_the_solve() {
         .collect();
     assert_eq!(dir.entries(), expected);
 }
+
+#[test]
+fn an_empty_scene_file_is_named_in_its_error() {
+    let dir = TempDir::new("empty-obj");
+    dir.write("empty.obj", "");
+    for cmd in ["inspect", "solve"] {
+        assert_fails_cleanly(
+            &dir,
+            &[cmd, "empty.obj"],
+            &["empty.obj: the scene has no faces"],
+        );
+    }
+}

@@ -12,7 +12,9 @@ pub fn run(args: &InspectArgs) -> Result<()> {
         &radiosity::photometry::Convention::RADIANCE,
     )?;
     let desc = loaded.desc;
-    let scene = super::build_scene(&desc, |w| println!("warning: {w}"))?;
+    let scene = super::build_scene(&desc, args.scene.scene.as_deref(), |w| {
+        println!("warning: {w}")
+    })?;
     let s = SceneSummary::of(&desc, &scene);
     println!("objects ({}):", s.objects.len());
     println!(

@@ -29,10 +29,19 @@ pub struct Solved {
 }
 
 /// Validate a description, showing every warning once: the loader's first, so that they
-/// are seen even when validation fails, then validation's own.
-pub fn build_scene(desc: &SceneDesc, mut show: impl FnMut(&Warning)) -> Result<Scene> {
+/// are seen even when validation fails, then validation's own. An error that names no
+/// place in the input (an empty file: "the scene has no faces") is given the scene file's
+/// name, `path`.
+pub fn build_scene(
+    desc: &SceneDesc,
+    path: Option<&Path>,
+    mut show: impl FnMut(&Warning),
+) -> Result<Scene> {
     desc.warnings.iter().for_each(&mut show);
-    let scene = Scene::build(desc)?;
+    let scene = Scene::build(desc).map_err(|e| match (path, &e.location) {
+        (Some(p), None) => anyhow::anyhow!("{}: {}", p.display(), e.message),
+        _ => anyhow::Error::new(e),
+    })?;
     scene.warnings()[desc.warnings.len()..]
         .iter()
         .for_each(show);
@@ -59,7 +68,7 @@ pub fn load_scene_in(
         convention,
     )?;
     let (desc, options) = (loaded.desc, loaded.options);
-    let scene = build_scene(&desc, |w| eprintln!("warning: {w}"))?;
+    let scene = build_scene(&desc, args.scene.as_deref(), |w| eprintln!("warning: {w}"))?;
     rep.record("load", t.elapsed());
     let p = scene.emitted_power();
     eprintln!(
