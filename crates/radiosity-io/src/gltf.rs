@@ -1921,7 +1921,6 @@ mod tests {
     /// Counter-clockwise seen from below.
     const LAMP_TRIANGLES: [u32; 6] = [0, 2, 1, 0, 3, 2];
 
-    /// A floor and an emitting quad above it, facing down.
     #[test]
     fn the_default_white_base_colour_loads_clamped_with_a_warning() {
         // A material without pbrMetallicRoughness has glTF's default baseColorFactor of 1.
@@ -1943,6 +1942,7 @@ mod tests {
         assert_rgb(floor, [0.95, 0.95, 0.95]);
     }
 
+    /// A floor and an emitting quad above it, facing down.
     fn room() -> (Bin, Value) {
         let mut bin = Bin::default();
         let floor_p = bin.vec3(&FLOOR);
