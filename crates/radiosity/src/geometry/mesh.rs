@@ -206,17 +206,21 @@ fn edge_classes(geo: &Geometry) -> EdgeClasses {
     }
 }
 
-/// Segments of edge class `c` at element size `h` (m): `ceil(length / h)`, raised to the
-/// count the direct light asks for, at most [`MAX_GRADING`] times the former.
-fn segments(ec: &EdgeClasses, c: u32, h: f64) -> u32 {
+/// Segments of edge class `c` at element size `h` (m): `ceil(length / h)`, and when
+/// `graded` raised to the count the direct light asks for, at most [`MAX_GRADING`] times
+/// the former.
+fn segments(ec: &EdgeClasses, c: u32, h: f64, graded: bool) -> u32 {
     let uniform = ((ec.class_length[c as usize] / h) * (1.0 - 1e-12)).ceil();
+    if !graded {
+        return uniform.clamp(1.0, 1e6) as u32;
+    }
     let light = (ec.class_steps[c as usize] * (1.0 - 1e-12))
         .ceil()
         .min(uniform * MAX_GRADING);
     uniform.max(light).clamp(1.0, 1e6) as u32
 }
 
-fn count_elements(geo: &Geometry, ec: &EdgeClasses, h: f64) -> usize {
+fn count_elements(geo: &Geometry, ec: &EdgeClasses, h: f64, graded: bool) -> usize {
     geo.faces
         .iter()
         .zip(&ec.face_edge_class)
@@ -224,11 +228,11 @@ fn count_elements(geo: &Geometry, ec: &EdgeClasses, h: f64) -> usize {
             if f.hidden {
                 return 0;
             }
-            let nu = segments(ec, c[0], h) as usize;
+            let nu = segments(ec, c[0], h, graded) as usize;
             if f.is_triangle() {
                 nu * nu
             } else {
-                nu * segments(ec, c[1], h) as usize
+                nu * segments(ec, c[1], h, graded) as usize
             }
         })
         .sum()
@@ -274,23 +278,18 @@ impl Mesh {
                 }
                 // The size of the uniform mesh of about n elements; the light's grading
                 // then adds elements where it asks for them.
-                let uniform = EdgeClasses {
-                    face_edge_class: ec.face_edge_class.clone(),
-                    class_length: ec.class_length.clone(),
-                    class_steps: vec![0.0; ec.class_steps.len()],
-                };
-                let h = Self::size_for_count(geo, &uniform, n);
+                let h = Self::size_for_count(geo, &ec, n, false);
                 // At coarse targets the light asks for more everywhere: the total stays
                 // within MAX_GRADED_TOTAL × n, the uniform part coarsened to fit.
                 let cap = (n as f64 * MAX_GRADED_TOTAL) as usize;
-                if count_elements(geo, &ec, h) > cap {
-                    Self::size_for_count(geo, &ec, cap)
+                if count_elements(geo, &ec, h, true) > cap {
+                    Self::size_for_count(geo, &ec, cap, true)
                 } else {
                     h
                 }
             }
         };
-        let total = count_elements(geo, &ec, h);
+        let total = count_elements(geo, &ec, h, true);
         if total > i32::MAX as usize {
             return Err(Error::new(
                 ErrorKind::InvalidConfig,
@@ -305,14 +304,15 @@ impl Mesh {
         Ok(Self::subdivide(geo, &ec, h, total))
     }
 
-    /// The element size (m) whose element count is nearest to `n`.
-    fn size_for_count(geo: &Geometry, ec: &EdgeClasses, n: usize) -> f64 {
+    /// The element size (m) whose element count, with the light's grading or without it
+    /// (`graded`), is nearest to `n`.
+    fn size_for_count(geo: &Geometry, ec: &EdgeClasses, n: usize, graded: bool) -> f64 {
         let longest = ec.class_length.iter().copied().fold(0.0, f64::max);
         let (mut lo, mut hi) = (longest * 1e-6, longest * (1.0 + 1e-9));
         // count(h) is non-increasing in h: find the boundary around n.
         for _ in 0..200 {
             let mid = (lo * hi).sqrt();
-            if count_elements(geo, ec, mid) > n {
+            if count_elements(geo, ec, mid, graded) > n {
                 lo = mid;
             } else {
                 hi = mid;
@@ -321,7 +321,10 @@ impl Mesh {
                 break;
             }
         }
-        let (c_lo, c_hi) = (count_elements(geo, ec, lo), count_elements(geo, ec, hi));
+        let (c_lo, c_hi) = (
+            count_elements(geo, ec, lo, graded),
+            count_elements(geo, ec, hi, graded),
+        );
         if c_lo.abs_diff(n) < c_hi.abs_diff(n) {
             lo
         } else {
@@ -369,11 +372,11 @@ impl Mesh {
                 continue;
             }
             let classes = ec.face_edge_class[fi];
-            let nu = segments(ec, classes[0], h);
+            let nu = segments(ec, classes[0], h, true);
             let nv = if face.is_triangle() {
                 nu
             } else {
-                segments(ec, classes[1], h)
+                segments(ec, classes[1], h, true)
             };
             // Points along each edge, from its first to its second vertex (shared).
             let mut edges: Vec<Vec<u32>> = Vec::with_capacity(n);
