@@ -208,39 +208,6 @@ pub mod photometry {
         efficacy_lm_per_w
             * (RGB_WEIGHTS[0] * rgb.0[0] + RGB_WEIGHTS[1] * rgb.0[1] + RGB_WEIGHTS[2] * rgb.0[2])
     }
-
-    /// The luminous weight `0.265 R + 0.670 G + 0.065 B` of an RGB triple.
-    pub fn luminous_weight(rgb: Rgb) -> f64 {
-        RGB_WEIGHTS[0] * rgb.0[0] + RGB_WEIGHTS[1] * rgb.0[1] + RGB_WEIGHTS[2] * rgb.0[2]
-    }
-
-    /// A colour scaled so that its luminous weight is 1: one "watt" of it is
-    /// `efficacy` lumens. `None` for a colour with no luminous weight (black).
-    pub fn unit_colour(colour: Rgb) -> Option<Rgb> {
-        let w = luminous_weight(colour);
-        (w > 0.0 && colour.is_finite() && colour.min_channel() >= 0.0).then(|| colour / w)
-    }
-
-    /// Lumens to watts at an efficacy (lm/W).
-    pub fn lumens_to_watts(lumens: f64, efficacy_lm_per_w: f64) -> f64 {
-        lumens / efficacy_lm_per_w
-    }
-
-    /// RGB radiance (W/(m² sr)) of a colour with a given luminance (cd/m²).
-    pub fn radiance_from_luminance(
-        cd_per_m2: f64,
-        colour: Rgb,
-        efficacy_lm_per_w: f64,
-    ) -> Option<Rgb> {
-        unit_colour(colour).map(|c| c * (cd_per_m2 / efficacy_lm_per_w))
-    }
-
-    /// RGB radiance (W/(m² sr)) of a Lambertian emitter of area `area_m2` emitting
-    /// `power_w` watts (of luminous-weight-normalised colour): `P = π L A`, so
-    /// `L = P / (π A)`. Its luminous flux is then `efficacy × power_w` lumens.
-    pub fn radiance_from_power(power_w: f64, area_m2: f64, colour: Rgb) -> Option<Rgb> {
-        unit_colour(colour).map(|c| c * (power_w / (std::f64::consts::PI * area_m2)))
-    }
 }
 
 #[cfg(test)]
@@ -250,26 +217,6 @@ mod tests {
     #[test]
     fn equal_energy_white_watt_is_179_lumen() {
         assert!((photometry::photometric(Rgb::ONE, 179.0) - 179.0).abs() < 1e-12);
-    }
-
-    #[test]
-    fn photometric_conversions_match_hand_computed_values() {
-        use photometry::*;
-        // 1000 lm at 179 lm/W is 5.586592 W.
-        assert!((lumens_to_watts(1000.0, 179.0) - 5.586592178771).abs() < 1e-9);
-        // 100 cd/m² of white at 179 lm/W: 100/179 = 0.558659 W/(m² sr) per channel.
-        let l = radiance_from_luminance(100.0, Rgb::ONE, 179.0).unwrap();
-        assert!((l.0[1] - 0.558659217877).abs() < 1e-9);
-        // ... and back.
-        assert!((photometric(l, 179.0) - 100.0).abs() < 1e-9);
-        // A red light keeps its luminance: (1, 0, 0) has weight 0.265.
-        let r = radiance_from_luminance(100.0, Rgb::new(1.0, 0.0, 0.0), 179.0).unwrap();
-        assert!((r.0[0] - 100.0 / 179.0 / 0.265).abs() < 1e-9 && r.0[1] == 0.0);
-        // 10 W from 0.5 m²: L = 10 / (π 0.5) = 6.366198 W/(m² sr), and π L A = 10.
-        let p = radiance_from_power(10.0, 0.5, Rgb::ONE).unwrap();
-        assert!((p.0[0] - 6.366197723676).abs() < 1e-9);
-        assert!((std::f64::consts::PI * p.0[2] * 0.5 - 10.0).abs() < 1e-12);
-        assert!(radiance_from_power(1.0, 1.0, Rgb::ZERO).is_none());
     }
 
     #[test]

@@ -169,14 +169,32 @@ mod tests {
     }
 
     #[test]
+    fn photometric_conversions_match_hand_computed_values() {
+        let c = Convention::RADIANCE;
+        // 1000 lm at 179 lm/W is 5.586592 W.
+        let w = c.radiometric(1000.0, Rgb::ONE).unwrap();
+        assert!((w.0[0] - 5.586592178771).abs() < 1e-9);
+        // 100 cd/m² of white at 179 lm/W: 100/179 = 0.558659 W/(m² sr) per channel.
+        let l = c.radiometric(100.0, Rgb::ONE).unwrap();
+        assert!((l.0[1] - 0.558659217877).abs() < 1e-9);
+        // ... and back.
+        assert!((c.photometric(l) - 100.0).abs() < 1e-9);
+        // A red light keeps its luminance: (1, 0, 0) has weight 0.265.
+        let r = c.radiometric(100.0, Rgb::new(1.0, 0.0, 0.0)).unwrap();
+        assert!((r.0[0] - 100.0 / 179.0 / 0.265).abs() < 1e-9 && r.0[1] == 0.0);
+        // 10 W of white from 0.5 m²: L = 10 / (π 0.5) = 6.366198 W/(m² sr), and π L A = 10.
+        let p = c.unit_colour(Rgb::ONE).unwrap() * (10.0 / (PI * 0.5));
+        assert!((p.0[0] - 6.366197723676).abs() < 1e-9);
+        assert!((PI * p.0[2] * 0.5 - 10.0).abs() < 1e-12);
+        assert!(c.unit_colour(Rgb::ZERO).is_none());
+    }
+
+    #[test]
     fn a_light_given_in_cd_m2_reads_back_in_cd_m2() {
         // The scene file's conversion (luminance → radiance) and this one are inverses.
-        let l = crate::math::photometry::radiance_from_luminance(
-            2000.0,
-            Rgb::new(1.0, 0.8, 0.5),
-            179.0,
-        )
-        .unwrap();
+        let l = Convention::RADIANCE
+            .radiometric(2000.0, Rgb::new(1.0, 0.8, 0.5))
+            .unwrap();
         let b = l * PI; // radiosity of a Lambertian emitter that reflects nothing
         assert!((Convention::RADIANCE.luminance_of_radiosity(b) - 2000.0).abs() < 1e-9);
     }
