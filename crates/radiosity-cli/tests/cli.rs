@@ -1213,7 +1213,8 @@ fn bad_camera_fails_before_solving() {
     assert_fails_cleanly(&dir, &args, &["field of view"]).assert_stderr_lacks("form_factors");
 }
 
-/// `--near-field` is passed on unchecked: NaN and negative values act as 0 (off).
+/// `--near-field` must be a finite number ≥ 0: NaN and negative values are refused with a
+/// message naming the flag, not passed on to act as 0 (off).
 #[test]
 fn near_field_must_be_a_non_negative_number() {
     let dir = TempDir::new("near-field");

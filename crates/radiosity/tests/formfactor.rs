@@ -6,7 +6,7 @@ use radiosity::formfactor::analytic::{parallel_rectangles, perpendicular_rectang
 use radiosity::formfactor::hemicube::Hemicube;
 use radiosity::formfactor::{FormFactor, FormFactorMatrix};
 use radiosity::geometry::ElementId;
-use radiosity::{Rgb, Vec3};
+use radiosity::Rgb;
 
 fn hemicube_rows<'a>(h: &'a Hemicube<'a>, n: usize) -> impl Fn(usize) -> Vec<f32> + 'a {
     move |i| {
@@ -48,7 +48,6 @@ fn hemicube_rows_of_a_closed_box_sum_to_one() {
     let st = f.stats(&m.element_area);
     assert!((st.row_sum_min - 1.0).abs() < 1e-3, "{st:?}");
     assert!((st.row_sum_max - 1.0).abs() < 1e-3, "{st:?}");
-    let _ = Vec3::ZERO;
 }
 
 fn raycast_check(scene: &radiosity::scene::Scene, exact: f64) {

@@ -21,7 +21,7 @@ use radiosity::{ErrorKind, Rgb};
 use std::time::Instant;
 
 /// The pipeline's default form factor method (a hemicube variant; every parameter at
-/// its default).
+/// its default, which includes the near field at `nearfield::DEFAULT_K`).
 fn hemicube() -> Method {
     let m = Config::default().form_factors;
     assert!(
@@ -30,7 +30,8 @@ fn hemicube() -> Method {
     );
     m
 }
-/// The default hemicube with its near field turned on (k = 3).
+/// The default hemicube with a wider near field (k = 3 instead of the default 1.5), so
+/// that more pairs take the exact area-to-area factor.
 fn hemicube_with_near_field() -> Method {
     let mut m = hemicube();
     if let Method::Hemicube { near_field, .. } = &mut m {
@@ -916,25 +917,26 @@ fn raycast_counts_only_the_part_of_an_element_in_front_of_the_receiver() {
 }
 
 /// `Σ_j F_ij ≤ 1`: no element can send more than all its energy. Ray casting integrates
-/// partly hidden pairs with 16 Gauss points across a visibility edge, so a row may
-/// overshoot by a few per cent (less with more samples); the bound is a guard against
-/// gross errors such as counting receivers seen from behind (which gave row sums of
-/// 1.2–1.25 on the bottom elements of the blocks).
+/// partly hidden pairs with sampled visibility, so a row may overshoot 1 by its estimation
+/// error; issue 12 bounds that at 1.01 for every element (measured: 1.0032 at 606
+/// elements, 16 rays per pair). Counting receivers seen from behind gave 1.2–1.25 on the
+/// bottom elements of the blocks.
 #[test]
 fn raycast_row_sums_of_the_cornell_box_do_not_exceed_one() {
     let scene = cornell_box();
     let (mesh, _, f) = pipeline_matrix(&scene, MeshSettings::TargetElements(300), RAYCAST_16);
     let st = f.stats(&mesh.element_area);
     eprintln!("raycast cornell n={}: {st:?}", mesh.len());
-    assert!(st.row_sum_max <= 1.05, "{st:?}");
+    assert!(st.row_sum_max <= 1.01, "{st:?}");
 }
 
-/// In a closed box every row of F sums to 1. Hemicube rows do by construction (the
-/// hemicube's delta factors cover the whole hemisphere); with the near field, near pairs
-/// take the area-integrated ray-cast value while the rest of the row keeps the hemicube's
-/// point values, and the row need no longer sum to 1.
+/// In a closed box every row of F sums to 1, to 1e-3. Hemicube rows do so by
+/// construction (the delta factors cover the whole hemisphere); the near-field pairs take
+/// the exact area-to-area factor with sampled visibility instead of the hemicube's point
+/// values, which must not move a row's sum off 1 by more than 1e-3, whether few pairs are
+/// near (the default k = 1.5) or more (k = 3).
 #[test]
-fn hemicube_rows_of_a_closed_box_sum_to_one_with_and_without_near_field() {
+fn hemicube_rows_of_a_closed_box_sum_to_one_at_the_default_and_a_wide_near_field() {
     for method in [hemicube(), hemicube_with_near_field()] {
         let (_, _, system, f) = furnace_scene(method);
         let st = f.stats(&system.area);

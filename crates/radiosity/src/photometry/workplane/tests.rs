@@ -360,6 +360,9 @@ fn cornell_floor() -> (Scene, crate::pipeline::Outcome, Workplane) {
     (scene, out, plane)
 }
 
+/// The grid's mean irradiance on the Cornell floor equals the floor's incident power over
+/// its area from the solution, to 0.6 % per channel (measured 0.4 %), on the floor and
+/// 0.1 mm above it; the brightest point lies under the light.
 #[test]
 fn cornell_floor_grid_carries_the_floors_incident_power() {
     let (scene, out, plane) = cornell_floor();
@@ -401,7 +404,7 @@ fn cornell_floor_grid_carries_the_floors_incident_power() {
         );
         for ch in 0..3 {
             assert!(
-                rel(mean.0[ch], want.0[ch]) < 0.02,
+                rel(mean.0[ch], want.0[ch]) < 0.006,
                 "channel {ch}: grid {} vs solution {}",
                 mean.0[ch],
                 want.0[ch]
