@@ -12,6 +12,11 @@ use std::collections::HashMap;
 /// Relative tolerance (of a face's size) within which a polygon counts as planar.
 const PLANARITY_TOLERANCE: f64 = 1e-5;
 
+/// The largest coordinate accepted, metres (after the scene's unit scale): a million
+/// kilometres. Far beyond any room or building, and far below where areas (squares of
+/// lengths) and form-factor kernels (inverse fourth powers) overflow or lose all precision.
+pub const MAX_COORDINATE_M: f64 = 1e9;
+
 #[derive(Clone)]
 struct Pending {
     points: Vec<u32>,
@@ -98,6 +103,21 @@ pub(super) fn build(desc: &SceneDesc, solve_ready: bool) -> Result<Scene> {
                         ErrorKind::InvalidScene,
                         here,
                         format!("vertex {} has a non-finite coordinate {p}", v + 1),
+                    ));
+                }
+                if p.abs().max_element() > MAX_COORDINATE_M {
+                    return Err(Error::at(
+                        ErrorKind::InvalidScene,
+                        here,
+                        format!(
+                            "vertex {} lies at ({:e}, {:e}, {:e}) m: coordinates beyond \
+                             ±{MAX_COORDINATE_M:e} m are too large for this engine (check the \
+                             scene's units, or move the model near the origin)",
+                            v + 1,
+                            p.x,
+                            p.y,
+                            p.z
+                        ),
                     ));
                 }
                 pts.push(p);
