@@ -134,9 +134,10 @@ pub struct HeatArgs {
     #[arg(short, long, value_name = "FILE")]
     pub output: Option<PathBuf>,
     /// Per group as CSV: group, area (m²), net power (W), area-weighted mean net flux
-    /// (W/m²) and temperature (K).
+    /// (W/m²) and temperature (K). (In `viewfactors`, `--groups` names the groups; here
+    /// the groups are the objects, and this flag names the output file.)
     #[arg(long, value_name = "FILE")]
-    pub groups: Option<PathBuf>,
+    pub group_csv: Option<PathBuf>,
     /// Relative residual of the enclosure solve.
     #[arg(long, value_name = "REL", default_value_t = 1e-10)]
     pub solve_tolerance: f64,
@@ -248,6 +249,33 @@ pub struct SolveOptions {
     /// Worker threads, 1 to 1024 (default: all cores). Results do not depend on it.
     #[arg(long, value_name = "N", value_parser = parse_threads)]
     pub threads: Option<usize>,
+}
+
+impl SolveOptions {
+    /// The flags given that shape a solve (meshing, form factors, solver), by name:
+    /// `--threads` is not one of them, since rendering uses it too.
+    pub fn solve_flags_given(&self) -> Vec<&'static str> {
+        let given = [
+            ("--max-element-size", self.max_element_size.is_some()),
+            ("--elements", self.elements.is_some()),
+            ("--form-factors", self.form_factors.is_some()),
+            ("--hemicube-res", self.hemicube_res.is_some()),
+            ("--hemicubes-per-axis", self.hemicubes_per_axis.is_some()),
+            ("--near-field", self.near_field.is_some()),
+            ("--rays-per-pair", self.rays_per_pair.is_some()),
+            ("--seed", self.seed.is_some()),
+            ("--solver", self.solver.is_some()),
+            ("--tolerance", self.tolerance.is_some()),
+            ("--max-iterations", self.max_iterations.is_some()),
+            ("--memory-budget", self.memory_budget.is_some()),
+            ("--hr-threshold", self.hr_threshold.is_some()),
+        ];
+        given
+            .iter()
+            .filter(|(_, on)| *on)
+            .map(|(name, _)| *name)
+            .collect()
+    }
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]

@@ -798,6 +798,33 @@ fn solve_save_then_render_without_solving() {
     let mut args = vec!["render", "--solution", "half.sol", "-o", "d.exr"];
     args.extend_from_slice(&small);
     assert_fails_cleanly(&dir, &args, &["half.sol", "truncated"]);
+
+    // Solve options with --solution would be ignored: refused, naming each one.
+    let mut args = vec![
+        "render",
+        "--solution",
+        "a.sol",
+        "-o",
+        "e.exr",
+        "--elements",
+        "100",
+        "--solver",
+        "progressive",
+    ];
+    args.extend_from_slice(&small);
+    assert_fails_cleanly(&dir, &args, &["--elements, --solver", "--solution"]);
+    // --threads is not a solve option: rendering uses it too.
+    let mut args = vec![
+        "render",
+        "--solution",
+        "a.sol",
+        "-o",
+        "f.exr",
+        "--threads",
+        "1",
+    ];
+    args.extend_from_slice(&small);
+    radiosity(&dir, &args).assert_ok();
     assert_fails_cleanly(
         &dir,
         &["render", "--solution", "missing.sol", "-o", "d.png"],
@@ -1533,5 +1560,17 @@ fn an_empty_scene_file_is_named_in_its_error() {
             &[cmd, "empty.obj"],
             &["empty.obj: the scene has no faces"],
         );
+    }
+}
+
+/// Coordinates of 1e308 are refused as too large, at the face's file and line, not
+/// reported as a face whose area is infinite.
+#[test]
+fn huge_coordinates_are_called_too_large() {
+    let dir = TempDir::new("huge-coordinates");
+    dir.write("huge.obj", "v 0 0 0\nv 1e308 0 0\nv 0 1e308 0\nf 1 2 3\n");
+    for cmd in ["inspect", "solve"] {
+        assert_fails_cleanly(&dir, &[cmd, "huge.obj"], &["huge.obj:4", "too large"])
+            .assert_stderr_lacks("area is inf");
     }
 }

@@ -792,6 +792,22 @@ fn enforce_closure_on_closed_meshes() {
     assert!(q1.values.iter().all(|&x| x >= 0.0));
     let d = max_diff(&q0, &q1);
     assert!(d < 0.01, "the correction moved an entry by {d}");
+    // The summary says the error estimates predate the correction and what it changed;
+    // the report carries the change (its largest entry change is the one measured here).
+    run.assert_stderr_has("estimated before --enforce closure");
+    let r1: serde_json::Value =
+        serde_json::from_slice(&dir.read("R1.json")).expect("the report is JSON");
+    assert_eq!(r1["errors_are_before_enforce"], true);
+    assert_eq!(r1["enforced"]["correction"], "closure");
+    let max_change = r1["enforced"]["max_abs_change"].as_f64().unwrap();
+    assert!(
+        (max_change - d).abs() <= 1e-9 + 1e-6 * d,
+        "{max_change} vs {d}"
+    );
+    assert!(r1["enforced"]["closure_error_after"].as_f64().unwrap() < 1e-10);
+    let r0: serde_json::Value =
+        serde_json::from_slice(&dir.read("R0.json")).expect("the report is JSON");
+    assert!(r0["enforced"].is_null() && r0["errors_are_before_enforce"] == false);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -1119,7 +1135,7 @@ fn heat_in_the_unit_cube() {
             "c.toml",
             "-o",
             "T.csv",
-            "--groups",
+            "--group-csv",
             "G.csv",
         ],
     );
@@ -1198,7 +1214,7 @@ fn heat_in_the_unit_cube() {
             "a.toml",
             "-o",
             "A.csv",
-            "--groups",
+            "--group-csv",
             "AG.csv",
         ],
     );
@@ -1247,7 +1263,7 @@ fn bad_heat_input_fails_cleanly() {
                 conditions,
                 "-o",
                 "T.csv",
-                "--groups",
+                "--group-csv",
                 "G.csv",
             ],
             needles,
@@ -1306,4 +1322,31 @@ fn bad_heat_input_fails_cleanly() {
         ],
         &["missing", "does not exist"],
     );
+}
+
+/// `--groups` means group names (in `viewfactors`) and nothing else: `heat` names its
+/// per-group output `--group-csv`, and `heat … --groups all` is a usage error (exit 2)
+/// that writes no file called `all`.
+#[test]
+fn heat_groups_flag_is_not_an_output_file() {
+    let dir = TempDir::new("heat-groups");
+    write_cube(&dir, "cube.obj", 1);
+    dir.write(
+        "c.toml",
+        "[default]\nemissivity = 1.0\ntemperature = 300.0\n",
+    );
+    let run = radiosity(
+        &dir,
+        &[
+            "heat",
+            "cube.obj",
+            "--conditions",
+            "c.toml",
+            "--groups",
+            "all",
+        ],
+    );
+    assert_eq!(run.status.code(), Some(2), "{}", run.stderr);
+    assert!(run.stderr.contains("--groups"), "{}", run.stderr);
+    assert!(!dir.join("all").exists());
 }

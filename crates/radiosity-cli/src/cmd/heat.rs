@@ -11,7 +11,7 @@ use radiosity_io::heat;
 use std::time::Instant;
 
 pub fn run(args: &HeatArgs) -> Result<()> {
-    let outputs: Vec<&std::path::Path> = [args.output.as_ref(), args.groups.as_ref()]
+    let outputs: Vec<&std::path::Path> = [args.output.as_ref(), args.group_csv.as_ref()]
         .into_iter()
         .flatten()
         .map(|p| p.as_path())
@@ -40,7 +40,7 @@ pub fn run(args: &HeatArgs) -> Result<()> {
     // Resolve before the long computation, so that a bad name fails at once.
     let groups: Vec<&str> = prepared.group.iter().map(String::as_str).collect();
     let conditions = heat::resolve(&spec, &groups)?;
-    let (vf, _) = compute(&prepared, &args.vf, &rep)?;
+    let (vf, _, _) = compute(&prepared, &args.vf, &rep)?;
     let ambient = args.ambient.or(spec.ambient_temperature);
     let t = Instant::now();
     let sol = thermal::solve(&vf, &conditions, ambient, args.solve_tolerance)?;
@@ -121,7 +121,7 @@ pub fn run(args: &HeatArgs) -> Result<()> {
         }
         out.bytes(p, s.as_bytes())?;
     }
-    if let Some(p) = &args.groups {
+    if let Some(p) = &args.group_csv {
         out.bytes(p, group_csv.as_bytes())?;
     }
     for p in out.commit()? {

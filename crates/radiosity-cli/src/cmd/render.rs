@@ -123,6 +123,16 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         if args.bounces {
             bail!("--bounces needs a solve (the per-bounce terms are not saved); drop --solution");
         }
+        let ignored = args.solve.solve_flags_given();
+        if !ignored.is_empty() {
+            bail!(
+                "{} shape{} a solve, but --solution renders one already saved; drop {}, or \
+                 drop --solution to solve again",
+                ignored.join(", "),
+                if ignored.len() == 1 { "s" } else { "" },
+                if ignored.len() == 1 { "it" } else { "them" }
+            );
+        }
         let s = load_saved(sol, args.scene.scene.as_ref(), &rep)?;
         let views = views(args, &s.scene, s.metres_per_unit, &out)?;
         let (scene, mesh, solution) = (s.scene, s.mesh, s.solution);

@@ -109,12 +109,18 @@ pub fn options(opts: &ViewFactorOptions) -> Options {
     }
 }
 
+/// A correction applied by `--enforce`: its name and what it changed.
+pub struct Enforced {
+    pub name: &'static str,
+    pub change: radiosity::viewfactor::Change,
+}
+
 /// Compute the matrix with a progress bar, then apply the corrections asked for.
 pub fn compute(
     p: &Prepared,
     opts: &ViewFactorOptions,
     rep: &Reporter,
-) -> Result<(ViewFactors, ComputeStats)> {
+) -> Result<(ViewFactors, ComputeStats, Option<Enforced>)> {
     let n = p.geometry.faces.len() as u64;
     let t = Instant::now();
     rep.begin(Phase::ViewFactors, Some(n * n.saturating_sub(1) / 2));
@@ -142,6 +148,7 @@ pub fn compute(
     );
     let mut enforce = opts.enforce.clone();
     enforce.dedup();
+    let mut enforced = None;
     if enforce.contains(&EnforceArg::Closure) {
         let r = vf.report();
         if r.closure_error_max > 0.05 {
@@ -167,14 +174,22 @@ pub fn compute(
                 String::new()
             }
         );
+        enforced = Some(Enforced {
+            name: "closure",
+            change: ch,
+        });
     } else if enforce.contains(&EnforceArg::Reciprocity) {
         let ch = vf.enforce_reciprocity();
         eprintln!(
             "enforced reciprocity: largest change {:.3e} ({:.3e} relative)",
             ch.max_abs, ch.max_rel
         );
+        enforced = Some(Enforced {
+            name: "reciprocity",
+            change: ch,
+        });
     }
-    Ok((vf, st))
+    Ok((vf, st, enforced))
 }
 
 /// Group index per row for `--groups`, and the group names, or None for faces.
@@ -279,14 +294,23 @@ pub fn run(args: &ViewFactorArgs) -> Result<()> {
             }
         }
     }
-    let (face_vf, stats) = compute(&prepared, &args.vf, &rep)?;
+    let (face_vf, stats, enforced) = compute(&prepared, &args.vf, &rep)?;
     let (vf, names) = match &grouping {
         Some((idx, names)) => (face_vf.grouped(idx, names.len())?, names.clone()),
         None => (face_vf, prepared.group.clone()),
     };
     let report = vf.report();
+    // The error estimates are the computation's; a correction moves entries by up to its
+    // largest change on top of them, and the line says so.
+    let corrected = match &enforced {
+        Some(e) => format!(
+            " (estimated before --enforce {}, which changed entries by up to {:.3e})",
+            e.name, e.change.max_abs
+        ),
+        None => String::new(),
+    };
     eprintln!(
-        "{}: {} rows, {} non-zero; row sums {:.9}–{:.9} (largest |1 − Σ| {:.3e}), reciprocity error {:.3e}, largest entry error {:.3e}, largest row-sum error {:.3e}",
+        "{}: {} rows, {} non-zero; row sums {:.9}–{:.9} (largest |1 − Σ| {:.3e}), reciprocity error {:.3e}, largest entry error {:.3e}, largest row-sum error {:.3e}{corrected}",
         if grouping.is_some() { "groups" } else { "faces" },
         report.faces,
         report.nnz,
@@ -365,6 +389,16 @@ pub fn run(args: &ViewFactorArgs) -> Result<()> {
             "reciprocity_error": report.reciprocity_error,
             "entry_error_max": report.entry_error_max,
             "row_sum_error_max": report.row_sum_error_max,
+            "errors_are_before_enforce": enforced.is_some(),
+            "enforced": enforced.as_ref().map(|e| serde_json::json!({
+                "correction": e.name,
+                "max_abs_change": e.change.max_abs,
+                "max_rel_change": e.change.max_rel,
+                "frobenius_rel_change": e.change.frobenius_rel,
+                "closure_error_before": e.change.closure_before,
+                "closure_error_after": e.change.closure_after,
+                "clamped_entries": e.change.clamped,
+            })),
             "pairs": stats.pairs,
             "zero_pairs": stats.zero_pairs,
             "contour_pairs": stats.contour_pairs,
