@@ -241,9 +241,6 @@ pub fn print_summary(config: &Config, o: &Outcome) {
     }
 }
 
-/// Fail early (before any long work) if an output file could not be written there.
-/// Check several output paths, and that no two of them are the same file.
-
 /// The uniform solvers' line: elements, whether F was stored, the form factor method.
 fn print_uniform_form_factors(config: &Config, o: &Outcome) {
     eprintln!(

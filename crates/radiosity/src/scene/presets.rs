@@ -234,11 +234,11 @@ pub fn cornell_box_desc() -> SceneDesc {
     // metres, as the engine's.
     let s = d.metres_per_unit;
     for p in &mut d.positions {
-        *p = *p * s;
+        *p *= s;
     }
     for c in &mut d.cameras {
-        c.eye = c.eye * s;
-        c.target = c.target * s;
+        c.eye *= s;
+        c.target *= s;
     }
     d.metres_per_unit = 1.0;
     d

@@ -367,12 +367,12 @@ pub fn compute(
         (out, st)
     };
     #[cfg(feature = "parallel")]
-    let rows: Vec<(Vec<(u32, f64, f32)>, ComputeStats)> = {
+    let rows: Vec<(UpperRow, ComputeStats)> = {
         use rayon::prelude::*;
         (0..n).into_par_iter().with_max_len(1).map(row).collect()
     };
     #[cfg(not(feature = "parallel"))]
-    let rows: Vec<(Vec<(u32, f64, f32)>, ComputeStats)> = (0..n).map(row).collect();
+    let rows: Vec<(UpperRow, ComputeStats)> = (0..n).map(row).collect();
 
     let mut stats = ComputeStats {
         pairs: total,
@@ -736,6 +736,9 @@ impl ViewFactors {
         ViewFactors::from_csr(area, indptr, indices, values, errors)
     }
 }
+
+/// One row's entries right of the diagonal: (column j, F_ij, its estimated error).
+type UpperRow = Vec<(u32, f64, f32)>;
 
 #[cfg(test)]
 mod tests;
