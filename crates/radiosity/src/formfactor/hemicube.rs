@@ -53,9 +53,32 @@ pub struct Hemicube<'a> {
 
 struct NearField<'a> {
     pairs: super::nearfield::NearField<'a>,
-    /// CSR lists: the near elements of element i are `list[start[i]..start[i + 1]]`.
+    /// CSR lists: the near elements of element i are `list[start[i]..start[i + 1]]`
+    /// (sorted; the relation is symmetric, so j is in i's list exactly when i is in j's).
     start: Vec<u32>,
     list: Vec<u32>,
+    /// `A_i F_ij` of each near pair, computed by whichever of its two rows asks first and
+    /// kept in the slot of the smaller element's list, so that the other row reuses it:
+    /// the exact integral and its visibility rays are the near field's whole cost, and
+    /// every pair would otherwise be integrated twice. The value does not depend on which
+    /// row computes it, so the matrix does not depend on the thread count. A row that
+    /// finds its pair being computed by another thread waits for it; the computation runs
+    /// no rayon task, so no thread can be handed a job that waits on its own slot.
+    area_factor: Vec<std::sync::OnceLock<f64>>,
+}
+
+impl NearField<'_> {
+    /// `A_i F_ij` (m²) of the near pair (i, j), j in i's list.
+    fn area_factor(&self, i: usize, j: usize) -> f64 {
+        let (a, b) = (i.min(j), i.max(j));
+        let row = &self.list[self.start[a] as usize..self.start[a + 1] as usize];
+        match row.binary_search(&(b as u32)) {
+            Ok(k) => *self.area_factor[self.start[a] as usize + k]
+                .get_or_init(|| self.pairs.area_factor(a, b)),
+            // Not reached for a symmetric relation; computing it is still right.
+            Err(_) => self.pairs.area_factor(a, b),
+        }
+    }
 }
 
 /// Exact delta form factors of a hemicube of the given resolution: the top face
@@ -172,7 +195,13 @@ impl<'a> Hemicube<'a> {
     pub fn with_near_field(mut self, pairs: super::nearfield::NearField<'a>) -> Self {
         if pairs.k() > 0.0 {
             let (start, list) = pairs.pairs();
-            self.near_field = Some(NearField { pairs, start, list });
+            let area_factor = (0..list.len()).map(|_| std::sync::OnceLock::new()).collect();
+            self.near_field = Some(NearField {
+                pairs,
+                start,
+                list,
+                area_factor,
+            });
         }
         self
     }
@@ -260,7 +289,7 @@ impl FormFactor for Hemicube<'_> {
                 let area = self.mesh.element_area[ii];
                 let mut near_exact = 0.0;
                 for &j in near {
-                    let f = nf.pairs.area_factor(ii, j as usize) / area;
+                    let f = nf.area_factor(ii, j as usize) / area;
                     acc[j as usize] = f;
                     near_exact += f;
                 }
