@@ -4,7 +4,7 @@
 use anyhow::{bail, Context, Result};
 use radiosity::scene::{presets, SceneDesc};
 use radiosity_io::scene_file::FileOptions;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 const SUPPORTED: &str = ".obj (with .mtl), .gltf/.glb, .xml (Mitsuba 3), .toml";
 
@@ -21,50 +21,75 @@ fn extension(path: &Path) -> String {
         .unwrap_or_default()
 }
 
-/// A file referenced by a scene file, relative to the scene's folder; the loaders turn
-/// the message into their own located error.
-fn read_beside(dir: &Path, rel: &str) -> std::result::Result<Vec<u8>, String> {
-    let p = dir.join(rel);
-    std::fs::read(&p).map_err(|e| format!("cannot read {}: {e}", p.display()))
+/// The folder a scene may not reach outside of: that of the scene file named on the
+/// command line (for a `.toml` scene, also that of the meshes it lists). The loaders
+/// resolve every reference to a path relative to it (`radiosity_io::paths`).
+struct Root {
+    /// The folder as the user named it (empty: the working directory).
+    dir: PathBuf,
+    allow_outside: bool,
 }
 
-/// Parse one mesh file (OBJ) given its bytes' path; `metres_per_unit` from the caller.
-fn mesh_file(path: &Path, metres_per_unit: f64, allow_outside_paths: bool) -> Result<SceneDesc> {
+impl Root {
+    fn of(scene: &Path, allow_outside: bool) -> Root {
+        Root {
+            dir: scene.parent().map(Path::to_path_buf).unwrap_or_default(),
+            allow_outside,
+        }
+    }
+
+    /// Read the file at `path` (relative to the root, as the loaders resolve it) that
+    /// `referrer` refers to. Every loader's read callback is this; the loaders turn the
+    /// message into their own located error or warning.
+    fn read(&self, _referrer: &str, path: &str) -> std::result::Result<Vec<u8>, String> {
+        let p = self.dir.join(path);
+        std::fs::read(&p).map_err(|e| format!("cannot read {}: {e}", p.display()))
+    }
+}
+
+/// Parse one mesh file (OBJ, glTF, Mitsuba XML) from its `bytes`: `path` is where they
+/// were read, `dir` its folder relative to the root; `metres_per_unit` from the caller.
+fn mesh_file(
+    root: &Root,
+    path: &Path,
+    bytes: &[u8],
+    dir: &str,
+    metres_per_unit: f64,
+) -> Result<SceneDesc> {
     let name = path.display().to_string();
-    let bytes = std::fs::read(path).with_context(|| format!("cannot read {name}"))?;
-    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let mut read = |rel: &str| root.read(&name, rel);
+    let allow_outside_paths = root.allow_outside;
     match extension(path).as_str() {
         "obj" => {
-            let mut read_mtl = |mtl: &str| -> std::result::Result<Vec<u8>, String> {
-                if !allow_outside_paths && !radiosity_io::scene_file::path_stays_inside(mtl) {
-                    return Err(format!(
-                        "'{mtl}' leaves the scene's folder (pass --allow-outside-paths to allow it)"
-                    ));
-                }
-                read_beside(&dir, mtl)
+            let options = radiosity_io::obj::ObjOptions {
+                dir: dir.to_owned(),
+                allow_outside_paths,
             };
-            Ok(radiosity_io::obj::parse_obj(
-                &bytes,
+            Ok(radiosity_io::obj::parse_obj_with(
+                bytes,
                 &name,
                 metres_per_unit,
-                &mut read_mtl,
+                &options,
+                &mut read,
             )?)
         }
         "gltf" | "glb" => {
-            let mut read = |uri: &str| read_beside(&dir, uri);
-            let mut d =
-                radiosity_io::gltf::parse_gltf_with(&bytes, &name, allow_outside_paths, &mut read)?;
+            let options = radiosity_io::gltf::GltfOptions {
+                dir: dir.to_owned(),
+                allow_outside_paths,
+            };
+            let mut d = radiosity_io::gltf::parse_gltf_with(bytes, &name, &options, &mut read)?;
             // glTF is in metres; a scene file's `units` (or --units) still scales it.
             d.metres_per_unit = metres_per_unit;
             Ok(d)
         }
         "xml" => {
-            let mut read = |rel: &str| read_beside(&dir, rel);
             let options = radiosity_io::mitsuba::MitsubaOptions {
                 allow_outside_paths,
+                dir: dir.to_owned(),
                 ..Default::default()
             };
-            let mut d = radiosity_io::mitsuba::parse_mitsuba(&bytes, &name, &options, &mut read)?;
+            let mut d = radiosity_io::mitsuba::parse_mitsuba(bytes, &name, &options, &mut read)?;
             d.metres_per_unit = metres_per_unit;
             Ok(d)
         }
@@ -116,17 +141,21 @@ pub fn scene(
             options: FileOptions::default(),
         });
     }
+    let root = Root::of(path, allow_outside_paths);
+    let name = path.display().to_string();
     if extension(path) != "toml" {
+        let bytes = std::fs::read(path).with_context(|| format!("cannot read {name}"))?;
         return Ok(Loaded {
-            desc: mesh_file(path, metres_per_unit, allow_outside_paths)?,
+            desc: mesh_file(&root, path, &bytes, "", metres_per_unit)?,
             options: FileOptions::default(),
         });
     }
-    let name = path.display().to_string();
     let bytes = std::fs::read(path).with_context(|| format!("cannot read scene file {name}"))?;
-    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let mut load_mesh = |rel: &str, scale: f64| -> radiosity::Result<SceneDesc> {
-        mesh_file(&dir.join(rel), scale, allow_outside_paths)
+        let dir = radiosity_io::paths::parent_dir(rel);
+        root.read(&name, rel)
+            .map_err(anyhow::Error::msg)
+            .and_then(|bytes| mesh_file(&root, &root.dir.join(rel), &bytes, dir, scale))
             .map_err(|e| radiosity::Error::new(radiosity::ErrorKind::Parse, format!("{e:#}")))
     };
     let f = radiosity_io::scene_file::parse_scene_file(

@@ -1534,3 +1534,117 @@ fn an_empty_scene_file_is_named_in_its_error() {
         );
     }
 }
+
+// ---------------------------------------------------------------------------------------
+// Paths a scene may reach (issue 13)
+// ---------------------------------------------------------------------------------------
+
+/// A glTF file holding one emitting quad, its buffer at `buffer_uri` (60 bytes: see
+/// [`gltf_quad_bin`]) and, when `texture_uri` is given, a base colour texture there.
+fn gltf_quad(buffer_uri: &str, texture_uri: Option<&str>) -> String {
+    let mut material = serde_json::json!({
+        "name": "lamp",
+        "pbrMetallicRoughness": {"baseColorFactor": [0.5, 0.5, 0.5, 1.0], "metallicFactor": 0.0},
+        "emissiveFactor": [1.0, 1.0, 1.0],
+    });
+    let mut doc = serde_json::json!({
+        "asset": {"version": "2.0"},
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0, "name": "lamp"}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1, "material": 0}]}],
+        "buffers": [{"byteLength": 60, "uri": buffer_uri}],
+        "bufferViews": [
+            {"buffer": 0, "byteOffset": 0, "byteLength": 48},
+            {"buffer": 0, "byteOffset": 48, "byteLength": 12},
+        ],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3",
+             "min": [0.0, 0.0, 0.0], "max": [1.0, 0.0, 1.0]},
+            {"bufferView": 1, "componentType": 5123, "count": 6, "type": "SCALAR"},
+        ],
+    });
+    if let Some(uri) = texture_uri {
+        material["pbrMetallicRoughness"]["baseColorTexture"] = serde_json::json!({"index": 0});
+        doc["textures"] = serde_json::json!([{"source": 0}]);
+        doc["images"] = serde_json::json!([{"uri": uri}]);
+    }
+    doc["materials"] = serde_json::json!([material]);
+    doc.to_string()
+}
+
+/// The buffer of [`gltf_quad`]: four corners of the unit square at y = 0 and two
+/// triangles (16-bit indices).
+fn gltf_quad_bin() -> Vec<u8> {
+    let mut bin = Vec::new();
+    for p in [
+        [0.0f32, 0.0, 0.0],
+        [0.0, 0.0, 1.0],
+        [1.0, 0.0, 1.0],
+        [1.0, 0.0, 0.0],
+    ] {
+        for c in p {
+            bin.extend_from_slice(&c.to_le_bytes());
+        }
+    }
+    for i in [0u16, 1, 2, 0, 2, 3] {
+        bin.extend_from_slice(&i.to_le_bytes());
+    }
+    bin
+}
+
+/// A Mitsuba scene of one OBJ shape read from `filename`.
+fn mitsuba_obj_scene(filename: &str) -> String {
+    format!(
+        "<scene version=\"3.0.0\">\n  <shape type=\"obj\">\n    <string name=\"filename\" \
+         value=\"{filename}\"/>\n  </shape>\n</scene>\n"
+    )
+}
+
+/// Issue 13: a `..` that stays inside the scene's folder is resolved, in every format alike:
+/// an OBJ's mtllib, a glTF buffer, a Mitsuba shape's file, a TOML mesh, and the mtllib of
+/// an OBJ that a TOML scene lists from a subfolder (its '..' climbs back to the TOML's
+/// folder, the root). Before, all but Mitsuba refused any '..'.
+#[test]
+fn a_dot_dot_that_stays_inside_the_scene_folder_loads_in_every_format() {
+    let dir = TempDir::new("dot-dot-inside");
+    small_scene(&dir);
+    dir.write(
+        "up.obj",
+        GOOD_OBJ.replace("mtllib scene.mtl", "mtllib sub/../scene.mtl"),
+    );
+    dir.write("quad.bin", gltf_quad_bin());
+    dir.write("quad.gltf", gltf_quad("sub/../quad.bin", None));
+    dir.write("room.xml", mitsuba_obj_scene("sub/../scene.obj"));
+    dir.write("room.toml", "[[mesh]]\nfile = \"sub/../scene.obj\"\n");
+    fs::create_dir_all(dir.join("meshes")).unwrap();
+    dir.write(
+        "meshes/room.obj",
+        GOOD_OBJ.replace("mtllib scene.mtl", "mtllib ../scene.mtl"),
+    );
+    dir.write("nested.toml", "[[mesh]]\nfile = \"meshes/room.obj\"\n");
+    for scene in [
+        "up.obj",
+        "quad.gltf",
+        "room.xml",
+        "room.toml",
+        "nested.toml",
+    ] {
+        // Without the MTL (or buffer) the scene would have no emitter and fail.
+        let run = ok(&dir, &["inspect", scene]);
+        for needle in ["cannot", "outside", "default material"] {
+            assert!(!run.stdout.contains(needle), "{scene}: {}", run.describe());
+        }
+    }
+    // One '..' more leaves the folder, and is refused naming the reference and the flag.
+    dir.write("out.toml", "[[mesh]]\nfile = \"sub/../../scene.obj\"\n");
+    assert_fails_cleanly(
+        &dir,
+        &["inspect", "out.toml"],
+        &[
+            "out.toml:1",
+            "'sub/../../scene.obj'",
+            "--allow-outside-paths",
+        ],
+    );
+}

@@ -47,9 +47,10 @@
 //! # Files and robustness
 //!
 //! Buffers and images are read from base64 (or percent-encoded) `data:` URIs, from the
-//! `.glb` BIN chunk, or through the caller's `read` with the URI's percent-decoded relative
-//! path. URIs with a `..` component, absolute paths and other URI schemes are rejected
-//! before `read` is called. Every size and offset in the file is checked against the data
+//! `.glb` BIN chunk, or through the caller's `read` with the URI's percent-decoded path
+//! resolved from the file's folder ([`crate::paths`]: relative to the root, `a/../b`
+//! normalised). Other URI schemes, and paths that leave the root (absolute, or `..` above
+//! it) unless [`GltfOptions::allow_outside_paths`], are rejected before `read` is called. Every size and offset in the file is checked against the data
 //! actually present before anything is allocated for it, buffers may declare at most
 //! [`MAX_BUFFER_BYTES`], and scenes may hold at most [`MAX_VERTICES`] vertices and
 //! [`MAX_FACES`] faces. Every [`Error`] is [`ErrorKind::Parse`] with
@@ -61,6 +62,7 @@
 //! rejected with a message asking to re-export them uncompressed; other required
 //! extensions that are not supported give a warning and are ignored.
 
+use crate::messages::show;
 use ::gltf::json;
 use json::accessor::{ComponentType, Type as AccessorType};
 use json::mesh::{Mode, Semantic};
@@ -127,16 +129,28 @@ pub fn parse_gltf(
     file: &str,
     read: &mut dyn FnMut(&str) -> Result<Vec<u8>, String>,
 ) -> Result<SceneDesc> {
-    parse_gltf_with(bytes, file, false, read)
+    parse_gltf_with(bytes, file, &GltfOptions::default(), read)
 }
 
-/// [`parse_gltf`], with `allow_outside_paths` letting buffer and image URIs be absolute
-/// or climb out of the scene folder through `..` (the user's explicit choice; other URI
-/// schemes stay refused).
+/// Where a glTF file sits, for the paths of its buffers and images.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct GltfOptions {
+    /// The file's folder relative to the root the scene may not leave (the folder of the
+    /// scene file the user named; see [`crate::paths`]), `/`-separated; empty when the
+    /// glTF file is the scene file itself.
+    pub dir: String,
+    /// Let buffer and image URIs be absolute or climb above the root through `..` (the
+    /// user's explicit choice; other URI schemes stay refused).
+    pub allow_outside_paths: bool,
+}
+
+/// [`parse_gltf`] for a file in [`GltfOptions::dir`]: `read` is given the percent-decoded
+/// path of each URI resolved from that folder by [`crate::paths::resolve`] (relative to
+/// the root).
 pub fn parse_gltf_with(
     bytes: &[u8],
     file: &str,
-    allow_outside_paths: bool,
+    options: &GltfOptions,
     read: &mut dyn FnMut(&str) -> Result<Vec<u8>, String>,
 ) -> Result<SceneDesc> {
     let container = split_container(bytes, file)?;
@@ -148,7 +162,7 @@ pub fn parse_gltf_with(
         root: &root,
         file,
         bin: container.bin,
-        allow_outside_paths,
+        options,
         read,
         buffers: (0..root.buffers.len()).map(|_| None).collect(),
         desc: SceneDesc {
@@ -546,8 +560,8 @@ struct Loader<'a, 'r> {
     root: &'a json::Root,
     file: &'a str,
     bin: Option<&'a [u8]>,
-    /// URIs may leave the scene folder.
-    allow_outside_paths: bool,
+    /// The file's folder, and whether URIs may leave the root.
+    options: &'a GltfOptions,
     read: &'r mut dyn FnMut(&str) -> Result<Vec<u8>, String>,
     /// Loaded buffers, each truncated to its `byteLength`.
     buffers: Vec<Option<Cow<'a, [u8]>>>,
@@ -1155,7 +1169,7 @@ impl<'a> Loader<'a, '_> {
                 .map(UriSource::Data)
                 .map_err(|e| self.error(format!("{what}: invalid data: URI: {e}")));
         }
-        relative_path(uri, self.allow_outside_paths)
+        relative_path(uri, self.options)
             .map(UriSource::File)
             .map_err(|e| self.error(format!("{what}: uri {}: {e}", show(uri))))
     }
@@ -1628,9 +1642,9 @@ fn percent_decode(text: &str) -> Vec<u8> {
     out
 }
 
-/// A URI reference as a relative path inside the scene folder, percent-decoded.
-fn relative_path(uri: &str, allow_outside: bool) -> std::result::Result<String, String> {
-    let escapes = "path escapes the scene folder: only relative paths without '..' are allowed";
+/// A URI reference as a path relative to the root, percent-decoded and resolved from the
+/// file's folder by [`crate::paths::resolve`].
+fn relative_path(uri: &str, options: &GltfOptions) -> std::result::Result<String, String> {
     let end = uri.find(['?', '#']).unwrap_or(uri.len());
     let reference = uri.get(..end).unwrap_or(uri);
     if let Some(colon) = reference.find(':') {
@@ -1649,23 +1663,7 @@ fn relative_path(uri: &str, allow_outside: bool) -> std::result::Result<String, 
     }
     let path = String::from_utf8(percent_decode(reference))
         .map_err(|_| "the decoded path is not UTF-8".to_owned())?;
-    if path.is_empty() {
-        return Err("empty path".to_owned());
-    }
-    if path.contains('\0') {
-        return Err(escapes.to_owned());
-    }
-    if allow_outside {
-        return Ok(path);
-    }
-    let drive = path.as_bytes().get(1) == Some(&b':');
-    if path.starts_with(['/', '\\']) || drive {
-        return Err(escapes.to_owned());
-    }
-    if path.split(['/', '\\']).any(|part| part == "..") {
-        return Err(escapes.to_owned());
-    }
-    Ok(path)
+    crate::paths::resolve(&options.dir, &path, options.allow_outside_paths)
 }
 
 fn non_empty(name: &Option<String>) -> Option<&str> {
@@ -1695,22 +1693,6 @@ fn loc(file: &str) -> SourceLoc {
 
 fn parse_error(file: &str, message: impl Into<String>) -> Error {
     Error::at(ErrorKind::Parse, loc(file), message)
-}
-
-/// A name from the input, quoted for a message: control characters escaped, long ones
-/// shortened.
-fn show(text: &str) -> String {
-    const MAX_CHARS: usize = 40;
-    let mut out = String::from("'");
-    for (i, ch) in text.chars().enumerate() {
-        if i == MAX_CHARS {
-            out.push('…');
-            break;
-        }
-        out.extend(ch.escape_debug());
-    }
-    out.push('\'');
-    out
 }
 
 /// Raw bytes quoted for a message.
@@ -2400,7 +2382,7 @@ mod tests {
         // A texture that escapes the folder is an error, as for buffers.
         expect_error(
             parse(&textured_room(json!({"uri": "../outside.png"}))),
-            "path escapes the scene folder",
+            "outside the scene's folder",
         );
     }
 
@@ -2453,6 +2435,12 @@ mod tests {
         let (result, asked) = parse_with_files(&doc, &[("data/room one.bin", bin.data.clone())]);
         assert_eq!(result.unwrap().positions.len(), 8);
         assert_eq!(asked, ["data/room one.bin"]);
+        // A '..' that stays inside the folder is resolved before reading.
+        doc["buffers"][0]["uri"] = json!("data/x/..\\./room%20one.bin");
+        let (result, asked) = parse_with_files(&doc, &[("data/room one.bin", bin.data.clone())]);
+        assert_eq!(result.unwrap().positions.len(), 8);
+        assert_eq!(asked, ["data/room one.bin"]);
+        doc["buffers"][0]["uri"] = json!("data/room%20one.bin");
         // Missing file.
         let (result, _) = parse_with_files(&doc, &[]);
         let err = expect_error(result, "cannot read buffer 0 from 'data/room one.bin'");
@@ -2479,7 +2467,7 @@ mod tests {
             doc["buffers"][0]["byteLength"] = json!(bin.data.len());
             doc["buffers"][0]["uri"] = json!(uri);
             let (result, asked) = parse_with_files(&doc, &[]);
-            expect_error(result, "path escapes the scene folder");
+            expect_error(result, "outside the scene's folder");
             assert!(asked.is_empty(), "{uri}");
         }
         doc["buffers"][0]["uri"] = json!("https://example.com/room.bin");
@@ -2745,13 +2733,27 @@ mod tests {
             assert_eq!(decode_base64(&b64(&data)).unwrap(), data);
         }
         assert_eq!(decode_data_uri("data:,a%20b").unwrap(), b"a b");
-        assert_eq!(relative_path("a/b%20c.bin", false).unwrap(), "a/b c.bin");
-        assert_eq!(relative_path("a.bin?x#y", false).unwrap(), "a.bin");
-        assert_eq!(relative_path("..a/b..", false).unwrap(), "..a/b..");
+        let inside = GltfOptions::default();
+        let outside = GltfOptions {
+            allow_outside_paths: true,
+            ..GltfOptions::default()
+        };
+        assert_eq!(relative_path("a/b%20c.bin", &inside).unwrap(), "a/b c.bin");
+        assert_eq!(relative_path("a.bin?x#y", &inside).unwrap(), "a.bin");
+        assert_eq!(relative_path("..a/b..", &inside).unwrap(), "..a/b..");
+        assert_eq!(relative_path("a/%2E%2E/b.bin", &inside).unwrap(), "b.bin");
         // Only with the user's explicit permission may a path leave the folder.
-        assert!(relative_path("../x.bin", false).is_err());
-        assert_eq!(relative_path("../x.bin", true).unwrap(), "../x.bin");
-        assert!(relative_path("https://x/y.bin", true).is_err());
+        assert!(relative_path("../x.bin", &inside).is_err());
+        assert_eq!(relative_path("../x.bin", &outside).unwrap(), "../x.bin");
+        assert!(relative_path("https://x/y.bin", &outside).is_err());
+        // From a file in a subfolder of the root, paths are resolved from that folder.
+        let sub = GltfOptions {
+            dir: "models".into(),
+            ..GltfOptions::default()
+        };
+        assert_eq!(relative_path("../x.bin", &sub).unwrap(), "x.bin");
+        assert_eq!(relative_path("t/x.png", &sub).unwrap(), "models/t/x.png");
+        assert!(relative_path("../../x.bin", &sub).is_err());
         let mut names = Names::default();
         let got: Vec<String> = ["a", "a", "a.2", "a", "b"]
             .iter()

@@ -65,13 +65,14 @@
 //! # Files and paths
 //!
 //! Files named by `include`, `obj`, `ply`, bitmap textures and OBJ `mtllib` lines are read
-//! with the `read` callback, given a path relative to the scene folder: the name as written,
-//! joined to the folder of the file that names it (as Mitsuba's resolver does, the scene
-//! folder itself is tried next when that fails), with `.` and `..` resolved and `/` as the
-//! separator (`\` is accepted as one too). Absolute paths and paths that climb out of the
-//! scene folder through `..` are errors unless [`MitsubaOptions::allow_outside_paths`] is
-//! set; then absolute paths are passed on as written. Messages name such files joined to the
-//! folder of the scene file, as the OBJ reader does for MTL files.
+//! with the `read` callback, given a path relative to the root (the scene file's folder, or
+//! the folder of the `.toml` scene that lists it: [`MitsubaOptions::dir`]): the name as
+//! written, joined to the folder of the file that names it (as Mitsuba's resolver does, the
+//! scene file's folder is tried next when that fails) and resolved by
+//! [`crate::paths::resolve`]: `.` and `..` resolved, `/` as the separator (`\` is accepted
+//! as one too). Absolute paths and paths that climb out of the root through `..` are errors
+//! unless [`MitsubaOptions::allow_outside_paths`] is set. Messages name such files joined to
+//! the folder of the scene file, as the OBJ reader does for MTL files.
 //!
 //! # Errors
 //!
@@ -81,6 +82,7 @@
 //! unreadable included or mesh files, include recursion, paths outside the scene folder.
 //! Every warning has a location too. Nothing here panics on any input.
 
+use crate::paths;
 use quick_xml::encoding::Decoder;
 use quick_xml::events::{BytesStart, Event};
 use quick_xml::Reader;
@@ -101,9 +103,13 @@ pub struct MitsubaOptions {
     pub sphere_segments: u32,
     /// Triangles in the fan of a `disk`. Default 32; clamped to 3..=4096.
     pub disk_segments: u32,
-    /// Let referenced files lie outside the scene folder (absolute paths, or `..` climbing
-    /// above it). Default false: such paths are errors.
+    /// Let referenced files lie outside the root (absolute paths, or `..` climbing above
+    /// it). Default false: such paths are errors.
     pub allow_outside_paths: bool,
+    /// The scene file's folder relative to the root the scene may not leave (the folder of
+    /// the scene file the user named; see [`crate::paths`]), `/`-separated. Default empty:
+    /// the XML file is the scene file itself.
+    pub dir: String,
 }
 
 impl Default for MitsubaOptions {
@@ -112,6 +118,7 @@ impl Default for MitsubaOptions {
             sphere_segments: 32,
             disk_segments: 32,
             allow_outside_paths: false,
+            dir: String::new(),
         }
     }
 }
@@ -143,7 +150,7 @@ pub fn parse_mitsuba(
         scene_file: file.to_owned(),
         files: vec![SourceFile {
             display: file.to_owned(),
-            dir: String::new(),
+            dir: options.dir.clone(),
             old_names: false,
         }],
         params: HashMap::new(),
@@ -166,6 +173,8 @@ pub fn parse_mitsuba(
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| file.to_owned());
+    // The scene as its includes would name it, relative to the root.
+    let name = paths::resolve(&options.dir, &name, true).unwrap_or(name);
     loader.include_stack.push(name);
     loader.scene_children(&root)?;
     Ok(loader.desc)
@@ -869,8 +878,8 @@ impl Loader<'_> {
     }
 
     /// Read a file named in element `e`: relative to the folder of `e`'s file, then (if that
-    /// fails) to the scene folder. Returns the path used and what `read` returned; a path
-    /// outside the scene folder is an error here unless allowed.
+    /// fails) to the scene file's folder. Returns the path used (relative to the root) and
+    /// what `read` returned; a path outside the root is an error here unless allowed.
     fn read_relative(
         &mut self,
         e: &Elem,
@@ -882,11 +891,11 @@ impl Loader<'_> {
             .get(e.src)
             .map(|f| f.dir.clone())
             .unwrap_or_default();
-        let first = resolve_path(&dir, given, allow).map_err(|m| self.error(e, m))?;
+        let first = paths::resolve(&dir, given, allow).map_err(|m| self.error(e, m))?;
         let mut result = (self.read)(&first);
         let mut path = first;
-        if result.is_err() && !dir.is_empty() {
-            if let Ok(alt) = resolve_path("", given, allow) {
+        if result.is_err() && dir != self.options.dir {
+            if let Ok(alt) = paths::resolve(&self.options.dir, given, allow) {
                 if alt != path {
                     if let Ok(bytes) = (self.read)(&alt) {
                         result = Ok(bytes);
@@ -897,15 +906,10 @@ impl Loader<'_> {
         }
         Ok((path, result))
     }
-    /// How a file is named in messages: joined to the folder of the scene file.
+    /// How a file is named in messages: joined to the root as the scene file's name shows
+    /// it.
     fn display(&self, path: &str) -> String {
-        if is_absolute(path) {
-            return path.to_owned();
-        }
-        match Path::new(&self.scene_file).parent() {
-            Some(d) if !d.as_os_str().is_empty() => d.join(path).to_string_lossy().into_owned(),
-            _ => path.to_owned(),
-        }
+        paths::display_name(&self.scene_file, &self.options.dir, path)
     }
 
     // --- values ---
@@ -1471,7 +1475,7 @@ impl Loader<'_> {
         let src = self.files.len();
         self.files.push(SourceFile {
             display: display.clone(),
-            dir: parent_dir(&path),
+            dir: paths::parent_dir(&path).to_owned(),
             old_names: false,
         });
         let root = parse_xml(&bytes, &display, src)?;
@@ -1798,16 +1802,11 @@ impl Loader<'_> {
     ) -> Result<Mesh> {
         let (path, bytes) = self.mesh_file(e, props)?;
         let display = self.display(&path);
-        let obj = {
-            let obj_dir = parent_dir(&path);
-            let allow = self.options.allow_outside_paths;
-            let read = &mut *self.read;
-            let mut read_mtl = |n: &str| -> Result<Vec<u8>, String> {
-                let p = resolve_path(&obj_dir, n, allow)?;
-                read(&p)
-            };
-            crate::obj::parse_obj(&bytes, &display, 1.0, &mut read_mtl)?
+        let options = crate::obj::ObjOptions {
+            dir: paths::parent_dir(&path).to_owned(),
+            allow_outside_paths: self.options.allow_outside_paths,
         };
+        let obj = crate::obj::parse_obj_with(&bytes, &display, 1.0, &options, &mut *self.read)?;
         // With a bsdf on the shape, the OBJ's own materials (and what it says about them)
         // are replaced; other warnings (geometry) still apply.
         let replaced = bsdf.is_some();
@@ -2851,68 +2850,6 @@ fn snake_case(s: &str) -> String {
     out
 }
 
-fn is_absolute(p: &str) -> bool {
-    let b = p.as_bytes();
-    p.starts_with('/')
-        || p.starts_with('\\')
-        || (b.len() >= 2 && b[0].is_ascii_alphabetic() && b[1] == b':')
-}
-
-/// Folder part of a scene-relative path (`a/b/c.xml` → `a/b`).
-fn parent_dir(path: &str) -> String {
-    match path.rfind(['/', '\\']) {
-        Some(i) => path[..i].to_owned(),
-        None => String::new(),
-    }
-}
-
-/// `given` joined to `dir` (both relative to the scene folder), normalised.
-fn resolve_path(dir: &str, given: &str, allow_outside: bool) -> Result<String, String> {
-    if given.trim().is_empty() {
-        return Err("empty file name".into());
-    }
-    if is_absolute(given) {
-        return if allow_outside {
-            Ok(given.to_owned())
-        } else {
-            Err(format!(
-                "{} is an absolute path, outside the scene folder; set the \
-                 allow_outside_paths option to allow it",
-                quote(given)
-            ))
-        };
-    }
-    let mut parts: Vec<&str> = Vec::new();
-    let full = if dir.is_empty() {
-        given.to_owned()
-    } else {
-        format!("{dir}/{given}")
-    };
-    for comp in full.split(['/', '\\']) {
-        match comp {
-            "" | "." => {}
-            ".." => {
-                if parts.last().is_some_and(|p| *p != "..") {
-                    parts.pop();
-                } else if allow_outside {
-                    parts.push("..");
-                } else {
-                    return Err(format!(
-                        "{} leaves the scene folder through '..'; set the allow_outside_paths \
-                         option to allow it",
-                        quote(given)
-                    ));
-                }
-            }
-            c => parts.push(c),
-        }
-    }
-    if parts.is_empty() {
-        return Err(format!("{} names a folder, not a file", quote(given)));
-    }
-    Ok(parts.join("/"))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -3503,19 +3440,61 @@ mod tests {
         ] {
             let xml = scene(&format!("<include filename=\"{path}\"/>"));
             let err = expect_error(&xml, &[], FILE, 2, needle);
-            assert!(err.message.contains("allow_outside_paths"), "{err}");
+            assert!(err.message.contains("--allow-outside-paths"), "{err}");
             let allowed = MitsubaOptions {
                 allow_outside_paths: true,
                 ..MitsubaOptions::default()
             };
-            let want = if path.starts_with('a') {
-                "../up.xml"
-            } else {
-                path
+            // Allowed, the path is still normalised.
+            let want = match path {
+                "a/../../up.xml" => "../up.xml",
+                "C:\\x.xml" => "C:/x.xml",
+                _ => path,
             };
             let d = parse_opts(&xml, &[(want, leaf)], &allowed).unwrap();
             assert_eq!(d.objects.len(), 1, "{path}");
         }
+    }
+
+    /// A scene in a subfolder of the root (listed by a `.toml` scene) resolves its paths
+    /// from its own folder but may reach anywhere inside the root, and no further; its
+    /// messages name files as the user sees them.
+    #[test]
+    fn a_scene_in_a_subfolder_of_the_root_may_reach_the_whole_root() {
+        let inc: &[u8] = b"<scene version=\"3.0.0\">\n<shape type=\"obj\"><string name=\"filename\" value=\"quad.obj\"/></shape>\n</scene>";
+        let quad: &[u8] = b"v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n";
+        let files: HashMap<&str, &[u8]> =
+            [("shared/inc.xml", inc), ("rooms/quad.obj", quad)].into();
+        let mut asked = Vec::new();
+        let mut read = |p: &str| {
+            asked.push(p.to_owned());
+            files
+                .get(p)
+                .map(|b| b.to_vec())
+                .ok_or_else(|| format!("no file {p:?}"))
+        };
+        let options = MitsubaOptions {
+            dir: "rooms".into(),
+            ..MitsubaOptions::default()
+        };
+        let xml = scene("<include filename=\"../shared/inc.xml\"/>");
+        let d = parse_mitsuba(xml.as_bytes(), "top/rooms/scene.xml", &options, &mut read).unwrap();
+        // quad.obj: next to inc.xml first, then in the scene file's folder.
+        assert_eq!(
+            asked,
+            ["shared/inc.xml", "shared/quad.obj", "rooms/quad.obj"]
+        );
+        assert_eq!(
+            object(&d, "obj_0").faces[0].source.file,
+            "top/rooms/quad.obj"
+        );
+        // Above the root is outside, even though it is inside the scene file's parent.
+        let xml = scene("<include filename=\"../../up.xml\"/>");
+        let err = parse_mitsuba(xml.as_bytes(), "top/rooms/scene.xml", &options, &mut |_| {
+            Err("unread".into())
+        })
+        .unwrap_err();
+        assert!(err.message.contains("outside the scene's folder"), "{err}");
     }
 
     #[test]

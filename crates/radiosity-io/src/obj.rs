@@ -18,6 +18,8 @@
 //! Every [`Error`] has `location: Some(SourceLoc { file, line })` with `line ≥ 1`, and
 //! every warning has a location too. Nothing here panics on any input.
 
+use crate::messages::show;
+use crate::paths;
 use radiosity::scene::{FaceDesc, MaterialDesc, ObjectDesc, SceneDesc, Specular, Warning};
 use radiosity::{Error, ErrorKind, Result, Rgb, SourceLoc, Vec3};
 use std::collections::{HashMap, HashSet};
@@ -30,16 +32,46 @@ pub const DEFAULT_MATERIAL_NAME: &str = "default";
 /// Reflectance (grey) of the default material, and of MTL materials without `Kd`.
 pub const DEFAULT_REFLECTANCE: f64 = 0.5;
 
+/// How [`parse_obj_with`] reads an OBJ: where it sits, and what its caller uses.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct ObjOptions {
+    /// The OBJ's folder relative to the root the scene may not leave (the folder of the
+    /// scene file the user named; see [`crate::paths`]), `/`-separated; empty when the OBJ
+    /// is the scene file itself.
+    pub dir: String,
+    /// Let `mtllib` paths leave the root (absolute, or `..` above it).
+    pub allow_outside_paths: bool,
+}
+
+/// Parse an OBJ file that is the scene file itself: [`parse_obj_with`] with the default
+/// [`ObjOptions`] (`mtllib` paths resolved from the OBJ's folder and kept inside it).
+pub fn parse_obj(
+    bytes: &[u8],
+    file: &str,
+    metres_per_unit: f64,
+    read_mtl: &mut dyn FnMut(&str) -> Result<Vec<u8>, String>,
+) -> Result<SceneDesc> {
+    parse_obj_with(
+        bytes,
+        file,
+        metres_per_unit,
+        &ObjOptions::default(),
+        read_mtl,
+    )
+}
+
 /// Parse an OBJ file.
 ///
 /// `file` is the name used in messages; `metres_per_unit` is stored in the [`SceneDesc`]
 /// (the caller picks it from `--units mm|cm|m`).
 ///
-/// `read_mtl(name)` is called once for each distinct `mtllib` name, exactly as written in
-/// the OBJ file, and returns the MTL file's bytes, or `Err(message)` if it cannot be read.
-/// A library that cannot be read gives a [`Warning`] at the `mtllib` line with the reason,
+/// `read_mtl(path)` is called once for each distinct `mtllib` library, with its name
+/// resolved by [`crate::paths::resolve`] from [`ObjOptions::dir`] (so relative to the
+/// root), and returns the MTL file's bytes, or `Err(message)` if it cannot be read. A
+/// library that cannot be read gives a [`Warning`] at the `mtllib` line with the reason,
 /// and faces that then name unknown materials fall back to the default material. Messages
-/// about the MTL file name it as `name` joined to the directory of `file`.
+/// about the MTL file name it by [`crate::paths::display_name`]: its path joined to the
+/// root as `file` shows it.
 ///
 /// Faces before any `usemtl`, or after a `usemtl` naming a material no loaded library
 /// defines, use a material named `"default"` with reflectance 0.5 grey and no emission; it
@@ -54,11 +86,13 @@ pub const DEFAULT_REFLECTANCE: f64 = 0.5;
 /// [`ErrorKind::Parse`] at the offending `file:line` (or MTL `file:line`) for malformed
 /// input: bad or non-finite numbers, fewer than 3 coordinates, vertex index 0 or out of
 /// range, faces with fewer than 3 vertices, bytes that are not UTF-8, MTL keys before
-/// `newmtl`.
-pub fn parse_obj(
+/// `newmtl`, an `mtllib` path outside the root without
+/// [`ObjOptions::allow_outside_paths`].
+pub fn parse_obj_with(
     bytes: &[u8],
     file: &str,
     metres_per_unit: f64,
+    options: &ObjOptions,
     read_mtl: &mut dyn FnMut(&str) -> Result<Vec<u8>, String>,
 ) -> Result<SceneDesc> {
     let first_object = Path::new(file)
@@ -68,6 +102,7 @@ pub fn parse_obj(
         .unwrap_or_else(|| DEFAULT_MATERIAL_NAME.to_owned());
     let mut parser = ObjParser {
         file,
+        options,
         desc: SceneDesc {
             metres_per_unit,
             ..SceneDesc::default()
@@ -294,6 +329,7 @@ enum MaterialState {
 
 struct ObjParser<'a> {
     file: &'a str,
+    options: &'a ObjOptions,
     desc: SceneDesc,
     /// The object faces are added to; pushed to `desc.objects` when the next starts.
     current: ObjectDesc,
@@ -303,7 +339,7 @@ struct ObjParser<'a> {
     extra_coordinates_warned: bool,
     /// Material name → index, the later definition winning.
     names: HashMap<String, u32>,
-    /// `mtllib` names already loaded (each is read once).
+    /// `mtllib` libraries already loaded, by resolved path (each is read once).
     libraries: HashSet<String>,
 }
 
@@ -575,12 +611,14 @@ impl ObjParser<'_> {
         let mut any = false;
         for name in tokens {
             any = true;
-            if !self.libraries.insert(name.to_owned()) {
+            let path = paths::resolve(&self.options.dir, name, self.options.allow_outside_paths)
+                .map_err(|m| parse_error(self.at(line), format!("material library {m}")))?;
+            if !self.libraries.insert(path.clone()) {
                 continue;
             }
-            match read_mtl(name) {
+            match read_mtl(&path) {
                 Ok(bytes) => {
-                    let shown = mtl_display_name(self.file, name);
+                    let shown = paths::display_name(self.file, &self.options.dir, &path);
                     let start = self.desc.materials.len();
                     parse_mtl(
                         &bytes,
@@ -619,14 +657,6 @@ impl ObjParser<'_> {
             self.desc.objects.push(self.current);
         }
         self.desc
-    }
-}
-
-/// How an MTL file is named in messages: `name` in the OBJ file's directory.
-fn mtl_display_name(obj_file: &str, name: &str) -> String {
-    match Path::new(obj_file).parent() {
-        Some(dir) if !dir.as_os_str().is_empty() => dir.join(name).to_string_lossy().into_owned(),
-        _ => name.to_owned(),
     }
 }
 
@@ -729,22 +759,6 @@ fn warning(location: SourceLoc, message: impl Into<String>) -> Warning {
         message: message.into(),
         location: Some(location),
     }
-}
-
-/// A token or name from the input, quoted for a message: control characters escaped,
-/// long ones shortened.
-fn show(text: &str) -> String {
-    const MAX_CHARS: usize = 40;
-    let mut out = String::from("'");
-    for (i, ch) in text.chars().enumerate() {
-        if i == MAX_CHARS {
-            out.push('…');
-            break;
-        }
-        out.extend(ch.escape_debug());
-    }
-    out.push('\'');
-    out
 }
 
 /// The text after the first token `keyword` of `line`, trimmed (names may hold spaces).
@@ -1168,6 +1182,70 @@ f 1 2 3
             w.to_string(),
             "scenes/lib.mtl:3: unknown material key 'foo' ignored"
         );
+    }
+
+    /// `mtllib` paths follow the one path rule: resolved from the OBJ's folder relative to
+    /// the root, '..' accepted while it stays inside, an error at the line when it leaves
+    /// (without reading anything) unless allowed; messages name the MTL as the user sees it.
+    #[test]
+    fn mtllib_paths_stay_inside_the_root() {
+        let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nmtllib sub/../test.mtl\nusemtl lamp\nf 1 2 3\n";
+        let mut asked = Vec::new();
+        let mut read = |name: &str| {
+            asked.push(name.to_owned());
+            serve(&[("test.mtl", MTL)])(name)
+        };
+        let desc = parse_obj(obj.as_bytes(), "test.obj", 1.0, &mut read).unwrap();
+        assert_eq!(asked, ["test.mtl"]);
+        assert!(desc.warnings.is_empty(), "{:?}", desc.warnings);
+        // An OBJ in a subfolder of the root reaches the root through '..'.
+        let in_meshes = ObjOptions {
+            dir: "meshes".into(),
+            ..ObjOptions::default()
+        };
+        let mut asked = Vec::new();
+        let mut read = |name: &str| {
+            asked.push(name.to_owned());
+            Ok(b"newmtl a\nfoo 1\n".to_vec())
+        };
+        let desc = parse_obj_with(
+            b"mtllib ../lib.mtl\n",
+            "scenes/meshes/x.obj",
+            1.0,
+            &in_meshes,
+            &mut read,
+        )
+        .unwrap();
+        assert_eq!(asked, ["lib.mtl"]);
+        assert_eq!(
+            desc.warnings[0].to_string(),
+            "scenes/lib.mtl:2: unknown material key 'foo' ignored"
+        );
+        // Leaving the root is an error at the mtllib line; nothing is read.
+        for (options, obj) in [
+            (ObjOptions::default(), "\nmtllib ../x.mtl\n"),
+            (ObjOptions::default(), "\nmtllib /etc/x.mtl\n"),
+            (in_meshes.clone(), "\nmtllib ../../x.mtl\n"),
+        ] {
+            let err = parse_obj_with(obj.as_bytes(), "test.obj", 1.0, &options, &mut |_| {
+                panic!("a path outside the root must not be read")
+            })
+            .unwrap_err();
+            assert_eq!(err.location, Some(loc("test.obj", 2)), "{err}");
+            assert!(err.message.contains("material library"), "{err}");
+            assert!(err.message.contains("--allow-outside-paths"), "{err}");
+        }
+        let allowed = ObjOptions {
+            allow_outside_paths: true,
+            ..in_meshes
+        };
+        let mut asked = Vec::new();
+        let mut read = |name: &str| {
+            asked.push(name.to_owned());
+            Err("absent".to_owned())
+        };
+        parse_obj_with(b"mtllib ../../x.mtl\n", "x.obj", 1.0, &allowed, &mut read).unwrap();
+        assert_eq!(asked, ["../x.mtl"]);
     }
 
     #[test]

@@ -148,24 +148,11 @@ fn units(u: &Option<String>, loc: &SourceLoc) -> radiosity::Result<f64> {
     }
 }
 
-/// Whether a path stays inside the scene's folder (relative, no `..`).
-pub fn path_stays_inside(path: &str) -> bool {
-    let p = std::path::Path::new(path);
-    !p.is_absolute()
-        && !path.starts_with('/')
-        && !path.starts_with('\\')
-        && p.components().all(|c| {
-            matches!(
-                c,
-                std::path::Component::Normal(_) | std::path::Component::CurDir
-            )
-        })
-}
-
 /// Parse a scene file. `load_mesh(path, metres_per_unit)` reads and parses the mesh file
-/// at `path` (as written in the scene file, relative to its folder; the caller picks the
-/// format by extension) with the entry's unit. Paths that leave the scene's folder are
-/// refused unless `allow_outside_paths`.
+/// at `path` (relative to the scene file's folder, the root, as resolved by
+/// [`crate::paths::resolve`]; the caller picks the format by extension) with the entry's
+/// unit. Paths that leave the scene file's folder are refused unless
+/// `allow_outside_paths`.
 pub fn parse_scene_file(
     text: &[u8],
     file: &str,
@@ -203,18 +190,9 @@ pub fn parse_scene_file(
         let loc = here(line_of(text, m.span().start));
         let entry = m.get_ref();
         let scale = units(&entry.units, &loc)?;
-        if !allow_outside_paths && !path_stays_inside(&entry.file) {
-            return Err(Error::at(
-                ErrorKind::Parse,
-                loc,
-                format!(
-                    "mesh path '{}' leaves the scene's folder (absolute or through '..'); \
-                     pass --allow-outside-paths to allow it",
-                    entry.file
-                ),
-            ));
-        }
-        let part = load_mesh(&entry.file, scale).map_err(|e| {
+        let path = crate::paths::resolve("", &entry.file, allow_outside_paths)
+            .map_err(|m| Error::at(ErrorKind::Parse, loc.clone(), format!("mesh file {m}")))?;
+        let part = load_mesh(&path, scale).map_err(|e| {
             if e.location.is_some() {
                 e
             } else {
@@ -592,7 +570,7 @@ o lamp\nusemtl lamp\nv 0 2000 0\nv 0 2000 -500\nv 500 2000 -500\nv 500 2000 0\nf
             &mut |_, _| unreachable!(),
         )
         .unwrap_err();
-        assert!(e.message.contains("leaves the scene's folder"), "{e}");
+        assert!(e.message.contains("outside the scene's folder"), "{e}");
         let e = parse_scene_file(
             b"[[mesh]]\nfile = \"/etc/x.obj\"\n",
             "s.toml",
@@ -602,7 +580,9 @@ o lamp\nusemtl lamp\nv 0 2000 0\nv 0 2000 -500\nv 500 2000 -500\nv 500 2000 0\nf
         )
         .unwrap_err();
         assert!(e.message.contains("--allow-outside-paths"), "{e}");
-        assert!(path_stays_inside("meshes/a.obj") && !path_stays_inside("a/../../b.obj"));
+        assert_eq!(e.location.as_ref().unwrap().line, 1, "{e}");
+        // A '..' that stays inside the folder is resolved before the mesh is loaded.
+        assert!(load("[[mesh]]\nfile = \"meshes/../room.obj\"\nunits = \"mm\"\n").is_ok());
     }
 
     #[test]
