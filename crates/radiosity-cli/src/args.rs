@@ -158,7 +158,8 @@ pub struct SceneArgs {
     /// Length unit of the scene file's coordinates (a .toml file states its own).
     #[arg(long, value_enum, default_value_t = Units::M)]
     pub units: Units,
-    /// Let a scene file refer to files outside its own folder (absolute paths, '..').
+    /// Let a scene refer to files outside the folder of the scene file given (absolute
+    /// paths, '..' above it, symbolic links that lead out of it).
     #[arg(long)]
     pub allow_outside_paths: bool,
 }

@@ -4,6 +4,7 @@
 use anyhow::{bail, Context, Result};
 use radiosity::scene::{presets, SceneDesc};
 use radiosity_io::scene_file::FileOptions;
+use std::cell::RefCell;
 use std::path::{Path, PathBuf};
 
 const SUPPORTED: &str = ".obj (with .mtl), .gltf/.glb, .xml (Mitsuba 3), .toml";
@@ -23,11 +24,15 @@ fn extension(path: &Path) -> String {
 
 /// The folder a scene may not reach outside of: that of the scene file named on the
 /// command line (for a `.toml` scene, also that of the meshes it lists). The loaders
-/// resolve every reference to a path relative to it (`radiosity_io::paths`).
+/// resolve every reference to a path relative to it by the text (`radiosity_io::paths`);
+/// [`Root::read`] then follows symbolic links and refuses a file that lies outside.
 struct Root {
     /// The folder as the user named it (empty: the working directory).
     dir: PathBuf,
     allow_outside: bool,
+    /// The first read refused because its file lies outside the root: loaders that take
+    /// an unreadable file as a warning (an MTL library, a texture) must still fail.
+    refused: RefCell<Option<String>>,
 }
 
 impl Root {
@@ -35,15 +40,56 @@ impl Root {
         Root {
             dir: scene.parent().map(Path::to_path_buf).unwrap_or_default(),
             allow_outside,
+            refused: RefCell::new(None),
         }
     }
 
     /// Read the file at `path` (relative to the root, as the loaders resolve it) that
-    /// `referrer` refers to. Every loader's read callback is this; the loaders turn the
-    /// message into their own located error or warning.
-    fn read(&self, _referrer: &str, path: &str) -> std::result::Result<Vec<u8>, String> {
+    /// `referrer` refers to. Unless outside paths are allowed, the file, its symbolic
+    /// links followed, must lie inside the root, its symbolic links followed too. Every
+    /// loader's read callback is this; the loaders turn the message into their own
+    /// located error or warning.
+    fn read(&self, referrer: &str, path: &str) -> std::result::Result<Vec<u8>, String> {
         let p = self.dir.join(path);
-        std::fs::read(&p).map_err(|e| format!("cannot read {}: {e}", p.display()))
+        let cannot = |e: std::io::Error| format!("cannot read {}: {e}", p.display());
+        if self.allow_outside {
+            return std::fs::read(&p).map_err(cannot);
+        }
+        let real = std::fs::canonicalize(&p).map_err(cannot)?;
+        let root_dir = if self.dir.as_os_str().is_empty() {
+            Path::new(".")
+        } else {
+            &self.dir
+        };
+        let root = std::fs::canonicalize(root_dir).map_err(|e| {
+            format!(
+                "cannot resolve the scene's folder {}: {e}",
+                root_dir.display()
+            )
+        })?;
+        if !real.starts_with(&root) {
+            let message = format!(
+                "{referrer} refers to {}, which a symbolic link takes to {}, outside the \
+                 scene's folder {}; pass --allow-outside-paths to allow it",
+                p.display(),
+                real.display(),
+                root.display()
+            );
+            self.refused
+                .borrow_mut()
+                .get_or_insert_with(|| message.clone());
+            return Err(message);
+        }
+        std::fs::read(&real).map_err(cannot)
+    }
+
+    /// What a loader returned, failed if one of its reads was refused even where the
+    /// loader went on without the file.
+    fn check<T>(&self, loaded: Result<T>) -> Result<T> {
+        match (loaded, self.refused.borrow_mut().take()) {
+            (Ok(_), Some(refusal)) => Err(anyhow::Error::msg(refusal)),
+            (loaded, _) => loaded,
+        }
     }
 }
 
@@ -59,7 +105,7 @@ fn mesh_file(
     let name = path.display().to_string();
     let mut read = |rel: &str| root.read(&name, rel);
     let allow_outside_paths = root.allow_outside;
-    match extension(path).as_str() {
+    let loaded = match extension(path).as_str() {
         "obj" => {
             let options = radiosity_io::obj::ObjOptions {
                 dir: dir.to_owned(),
@@ -95,7 +141,8 @@ fn mesh_file(
         }
         "" => bail!("{name}: the file has no extension; supported: {SUPPORTED}"),
         other => bail!("{name}: unsupported scene format '.{other}'; supported: {SUPPORTED}"),
-    }
+    };
+    root.check(loaded)
 }
 
 /// The scene description: the file given, or the built-in Cornell box.

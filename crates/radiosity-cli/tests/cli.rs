@@ -1593,6 +1593,15 @@ fn gltf_quad_bin() -> Vec<u8> {
     bin
 }
 
+/// A 2 × 2 grey PNG.
+fn grey_png() -> Vec<u8> {
+    let img = image::RgbImage::from_pixel(2, 2, image::Rgb([128, 128, 128]));
+    let mut out = std::io::Cursor::new(Vec::new());
+    img.write_to(&mut out, image::ImageFormat::Png)
+        .expect("encode a PNG");
+    out.into_inner()
+}
+
 /// A Mitsuba scene of one OBJ shape read from `filename`.
 fn mitsuba_obj_scene(filename: &str) -> String {
     format!(
@@ -1647,4 +1656,80 @@ fn a_dot_dot_that_stays_inside_the_scene_folder_loads_in_every_format() {
             "--allow-outside-paths",
         ],
     );
+}
+
+/// Issue 13: a symbolic link inside the scene's folder that points outside it is refused,
+/// with an error naming the referencing file and the link, whether it is an MTL library
+/// (which, unreadable, would only be a warning), a glTF texture (likewise), a TOML mesh or
+/// a Mitsuba shape's mesh; `--allow-outside-paths` lets each load.
+#[cfg(unix)]
+#[test]
+fn symbolic_links_out_of_the_scene_folder_need_the_flag() {
+    use std::os::unix::fs::symlink;
+    let dir = TempDir::new("symlinks-out");
+    fs::create_dir_all(dir.join("outside")).unwrap();
+    fs::create_dir_all(dir.join("scene")).unwrap();
+    dir.write("outside/lamp.mtl", GOOD_MTL);
+    dir.write("outside/mesh.obj", GOOD_OBJ);
+    dir.write("outside/tex.png", grey_png());
+    for name in ["lamp.mtl", "mesh.obj", "tex.png"] {
+        let link = format!("scene/{name}");
+        symlink(format!("../outside/{name}"), dir.join(&link)).unwrap();
+    }
+    dir.write(
+        "scene/room.obj",
+        GOOD_OBJ.replace("mtllib scene.mtl", "mtllib lamp.mtl"),
+    );
+    // The mesh behind the link names scene.mtl, read from the scene's folder.
+    dir.write("scene/scene.mtl", GOOD_MTL);
+    dir.write("scene/quad.bin", gltf_quad_bin());
+    dir.write("scene/quad.gltf", gltf_quad("quad.bin", Some("tex.png")));
+    dir.write("scene/room.toml", "[[mesh]]\nfile = \"mesh.obj\"\n");
+    dir.write("scene/room.xml", mitsuba_obj_scene("mesh.obj"));
+    for (scene, link) in [
+        ("scene/room.obj", "scene/lamp.mtl"),
+        ("scene/quad.gltf", "scene/tex.png"),
+        ("scene/room.toml", "scene/mesh.obj"),
+        ("scene/room.xml", "scene/mesh.obj"),
+    ] {
+        let run = assert_fails_cleanly(
+            &dir,
+            &["inspect", scene],
+            &[
+                &format!("{scene} refers to {link}"),
+                "symbolic link",
+                "outside the scene's folder",
+                "--allow-outside-paths",
+            ],
+        );
+        assert!(!run.stdout.contains("objects"), "{}", run.describe());
+        let run = ok(&dir, &["inspect", scene, "--allow-outside-paths"]);
+        assert!(
+            !run.stdout.contains("cannot"),
+            "{scene}: the linked file should be read: {}",
+            run.describe()
+        );
+    }
+    // A linked folder is followed the same way.
+    symlink("../outside", dir.join("scene/linked")).unwrap();
+    dir.write(
+        "scene/deep.obj",
+        GOOD_OBJ.replace("mtllib scene.mtl", "mtllib linked/lamp.mtl"),
+    );
+    assert_fails_cleanly(
+        &dir,
+        &["inspect", "scene/deep.obj"],
+        &[
+            "scene/deep.obj refers to scene/linked/lamp.mtl",
+            "symbolic link",
+        ],
+    );
+    // Links that stay inside the folder are fine.
+    symlink("scene.mtl", dir.join("scene/alias.mtl")).unwrap();
+    dir.write(
+        "scene/alias.obj",
+        GOOD_OBJ.replace("mtllib scene.mtl", "mtllib alias.mtl"),
+    );
+    let run = ok(&dir, &["inspect", "scene/alias.obj"]);
+    assert!(!run.stdout.contains("cannot"), "{}", run.describe());
 }
