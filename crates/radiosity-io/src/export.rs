@@ -9,9 +9,7 @@
 //! lie on its side in a glTF viewer). [`encode`] produces the whole file in memory, so a
 //! caller can write it only once everything has succeeded.
 
-use radiosity::math::Vec3;
 use radiosity::render::bake::BakedMesh;
-use radiosity::render::tonemap::srgb8;
 use radiosity::{Error, ErrorKind, Result, Rgb};
 use std::path::Path;
 
@@ -130,14 +128,11 @@ fn check(mesh: &BakedMesh) -> Result<()> {
     Ok(())
 }
 
-fn push_f32s(out: &mut Vec<u8>, v: [f64; 3]) {
+/// Append `v` as three little-endian 32-bit floats (both writers' vertex data).
+pub(crate) fn push_f32s(out: &mut Vec<u8>, v: [f64; 3]) {
     for x in v {
         out.extend_from_slice(&(x as f32).to_le_bytes());
     }
-}
-
-fn v3(p: Vec3) -> [f64; 3] {
-    p.to_array()
 }
 
 fn rgb(c: Rgb) -> [f64; 3] {
@@ -155,45 +150,7 @@ fn rgb(c: Rgb) -> [f64; 3] {
 /// ([`ErrorKind::InvalidConfig`]).
 pub fn write_ply(mesh: &BakedMesh) -> Result<Vec<u8>> {
     check(mesh)?;
-    let header = format!(
-        "ply\n\
-         format binary_little_endian 1.0\n\
-         comment radiosity {version}: a radiosity solution baked to vertices\n\
-         comment x y z: position in metres, the scene's own axes\n\
-         comment radiosity_r radiosity_g radiosity_b: radiosity in W/m^2 (unscaled linear RGB)\n\
-         comment red green blue: sRGB 8-bit of clamp(radiosity / pi * 2^EV, 0, 1) at EV = {ev:+}\n\
-         element vertex {n}\n\
-         property float x\n\
-         property float y\n\
-         property float z\n\
-         property uchar red\n\
-         property uchar green\n\
-         property uchar blue\n\
-         property float radiosity_r\n\
-         property float radiosity_g\n\
-         property float radiosity_b\n\
-         element face {m}\n\
-         property list uchar uint vertex_indices\n\
-         end_header\n",
-        version = env!("CARGO_PKG_VERSION"),
-        ev = mesh.exposure_ev,
-        n = mesh.positions.len(),
-        m = mesh.triangles.len(),
-    );
-    let mut out = header.into_bytes();
-    out.reserve(mesh.positions.len() * 27 + mesh.triangles.len() * 13);
-    for i in 0..mesh.positions.len() {
-        push_f32s(&mut out, v3(mesh.positions[i]));
-        out.extend(mesh.colour[i].0.map(srgb8));
-        push_f32s(&mut out, rgb(mesh.radiosity[i]));
-    }
-    for t in &mesh.triangles {
-        out.push(3);
-        for v in t {
-            out.extend_from_slice(&v.to_le_bytes());
-        }
-    }
-    Ok(out)
+    Ok(crate::ply::write_baked(mesh))
 }
 
 const ARRAY_BUFFER: u32 = 34962;
@@ -337,8 +294,10 @@ pub fn write_glb(mesh: &BakedMesh) -> Result<Vec<u8>> {
 mod tests {
     use super::*;
     use radiosity::geometry::{Mesh, MeshSettings};
+    use radiosity::math::Vec3;
     use radiosity::math::PI;
     use radiosity::render::bake::bake;
+    use radiosity::render::tonemap::srgb8;
 
     /// The Cornell box at about 200 elements with a made-up radiosity field (W/m²) that
     /// spans several orders of magnitude, baked at `ev`.

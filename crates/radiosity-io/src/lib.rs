@@ -14,6 +14,7 @@ pub mod mitsuba;
 pub mod obj;
 pub mod paths;
 pub mod photometry;
+mod ply;
 pub mod report;
 pub mod scene_file;
 pub mod solution;

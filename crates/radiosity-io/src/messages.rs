@@ -1,4 +1,5 @@
 //! What the readers' messages share: names from the input quoted for a message.
+//! (`show` is the OBJ and glTF readers' style, `quote` the Mitsuba and PLY readers'.)
 
 /// A token or name from the input, quoted for a message (`'name'`): control characters
 /// escaped, names longer than 40 characters shortened with `…`.
@@ -16,6 +17,17 @@ pub(crate) fn show(text: &str) -> String {
     out
 }
 
+/// A string from the input for a message: quoted and escaped as Rust writes a string
+/// (`"name"`), at most 60 characters, longer ones cut with `…`.
+pub(crate) fn quote(text: &str) -> String {
+    let short: String = text.chars().take(60).collect();
+    if short.len() < text.len() {
+        format!("{short:?}…")
+    } else {
+        format!("{short:?}")
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -27,5 +39,13 @@ mod tests {
         assert_eq!(show("a\nb\t"), "'a\\nb\\t'");
         let long = "é".repeat(50);
         assert_eq!(show(&long), format!("'{}…'", "é".repeat(40)));
+    }
+
+    /// Strings are quoted as Rust writes them and cut at 60 characters.
+    #[test]
+    fn quoted_strings_are_escaped_and_short() {
+        assert_eq!(quote("a \"b\"\n"), "\"a \\\"b\\\"\\n\"");
+        assert_eq!(quote(&"x".repeat(61)), format!("\"{}\"…", "x".repeat(60)));
+        assert_eq!(quote(&"x".repeat(60)), format!("\"{}\"", "x".repeat(60)));
     }
 }
