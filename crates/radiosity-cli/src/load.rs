@@ -9,6 +9,14 @@ use std::path::{Path, PathBuf};
 
 const SUPPORTED: &str = ".obj (with .mtl), .gltf/.glb, .xml (Mitsuba 3), .toml";
 
+/// Whether a command uses the scene's materials: view factors and heat exchange use only
+/// its geometry, and are not told about faces that have none.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Materials {
+    Used,
+    Ignored,
+}
+
 /// A loaded description and the options its file set.
 pub struct Loaded {
     pub desc: SceneDesc,
@@ -101,6 +109,7 @@ fn mesh_file(
     bytes: &[u8],
     dir: &str,
     metres_per_unit: f64,
+    materials: Materials,
 ) -> Result<SceneDesc> {
     let name = path.display().to_string();
     let mut read = |rel: &str| root.read(&name, rel);
@@ -110,6 +119,7 @@ fn mesh_file(
             let options = radiosity_io::obj::ObjOptions {
                 dir: dir.to_owned(),
                 allow_outside_paths,
+                materials_ignored: materials == Materials::Ignored,
             };
             Ok(radiosity_io::obj::parse_obj_with(
                 bytes,
@@ -174,6 +184,7 @@ pub fn scene(
     path: Option<&Path>,
     metres_per_unit: f64,
     allow_outside_paths: bool,
+    materials: Materials,
     convention: &radiosity::photometry::Convention,
 ) -> Result<Loaded> {
     let Some(path) = path else {
@@ -193,7 +204,7 @@ pub fn scene(
     if extension(path) != "toml" {
         let bytes = std::fs::read(path).with_context(|| format!("cannot read {name}"))?;
         return Ok(Loaded {
-            desc: mesh_file(&root, path, &bytes, "", metres_per_unit)?,
+            desc: mesh_file(&root, path, &bytes, "", metres_per_unit, materials)?,
             options: FileOptions::default(),
         });
     }
@@ -202,7 +213,7 @@ pub fn scene(
         let dir = radiosity_io::paths::parent_dir(rel);
         root.read(&name, rel)
             .map_err(anyhow::Error::msg)
-            .and_then(|bytes| mesh_file(&root, &root.dir.join(rel), &bytes, dir, scale))
+            .and_then(|bytes| mesh_file(&root, &root.dir.join(rel), &bytes, dir, scale, materials))
             .map_err(|e| radiosity::Error::new(radiosity::ErrorKind::Parse, format!("{e:#}")))
     };
     let f = radiosity_io::scene_file::parse_scene_file(

@@ -1096,6 +1096,37 @@ fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
 
+/// Issue 13: `viewfactors` and `heat` use only the geometry, so an OBJ without `usemtl`
+/// (given alone or listed by a TOML scene) is not warned about having no material; a
+/// command that uses materials (`inspect`) still is.
+#[test]
+fn commands_that_ignore_materials_do_not_warn_about_missing_ones() {
+    let dir = TempDir::new("no-material-warning");
+    write_cube(&dir, "cube.obj", 1);
+    dir.write("cube.toml", "[[mesh]]\nfile = \"cube.obj\"\n");
+    dir.write(
+        "c.csv",
+        "target,emissivity,condition,value\n*,1,temperature,300\nfloor,1,temperature,400\n",
+    );
+    for scene in ["cube.obj", "cube.toml"] {
+        for args in [
+            vec!["viewfactors", scene, "-o", "F.csv"],
+            vec!["heat", scene, "--conditions", "c.csv", "-o", "T.csv"],
+        ] {
+            let run = ok(&dir, &args);
+            run.assert_stderr_lacks("usemtl");
+            run.assert_stderr_lacks("no material");
+        }
+    }
+    let run = radiosity(&dir, &["inspect", "cube.obj"]);
+    assert!(
+        run.stdout
+            .contains("faces before any 'usemtl' have no material"),
+        "{}",
+        run.describe()
+    );
+}
+
 #[test]
 fn heat_in_the_unit_cube() {
     let dir = TempDir::new("heat");

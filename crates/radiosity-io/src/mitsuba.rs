@@ -1807,6 +1807,7 @@ impl Loader<'_> {
         let options = crate::obj::ObjOptions {
             dir: paths::parent_dir(&path).to_owned(),
             allow_outside_paths: self.options.allow_outside_paths,
+            materials_ignored: false,
         };
         let obj = crate::obj::parse_obj_with(&bytes, &display, 1.0, &options, &mut *self.read)?;
         // With a bsdf on the shape, the OBJ's own materials (and what it says about them)

@@ -9,6 +9,7 @@ pub fn run(args: &InspectArgs) -> Result<()> {
         args.scene.scene.as_deref(),
         args.scene.units.metres(),
         args.scene.allow_outside_paths,
+        crate::load::Materials::Used,
         &radiosity::photometry::Convention::RADIANCE,
     )?;
     let desc = loaded.desc;

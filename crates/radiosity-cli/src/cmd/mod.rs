@@ -65,6 +65,7 @@ pub fn load_scene_in(
         args.scene.as_deref(),
         args.units.metres(),
         args.allow_outside_paths,
+        crate::load::Materials::Used,
         convention,
     )?;
     let (desc, options) = (loaded.desc, loaded.options);

@@ -35,6 +35,8 @@ pub fn prepare(args: &SceneArgs, opts: &ViewFactorOptions, rep: &Reporter) -> Re
         args.scene.as_deref(),
         args.units.metres(),
         args.allow_outside_paths,
+        // View factors (and heat, which loads through here) use the geometry only.
+        crate::load::Materials::Ignored,
         &radiosity::photometry::Convention::RADIANCE,
     )?;
     let desc = loaded.desc;

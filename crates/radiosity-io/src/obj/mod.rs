@@ -50,6 +50,9 @@ pub struct ObjOptions {
     pub dir: String,
     /// Let `mtllib` paths leave the root (absolute, or `..` above it).
     pub allow_outside_paths: bool,
+    /// The caller ignores materials (view factors, heat exchange): faces before any
+    /// `usemtl` are not warned about (they still get the default material).
+    pub materials_ignored: bool,
 }
 
 /// Parse an OBJ file that is the scene file itself: [`parse_obj_with`] with the default

@@ -281,7 +281,7 @@ impl<'a> ObjParser<'a> {
         match self.material {
             MaterialState::Known(index) => Ok(index),
             MaterialState::Unset => {
-                if !self.no_material_warned {
+                if !self.no_material_warned && !self.options.materials_ignored {
                     self.no_material_warned = true;
                     self.warn(
                         line,

@@ -267,6 +267,29 @@ f 1 2 3
     assert!(desc.warnings.is_empty());
 }
 
+/// With materials ignored (view factors, heat), faces before any `usemtl` still get the
+/// default material but are not warned about; other warnings stay.
+#[test]
+fn ignored_materials_are_not_warned_about() {
+    let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nl 1 2\n";
+    let options = ObjOptions {
+        materials_ignored: true,
+        ..ObjOptions::default()
+    };
+    let desc = parse_obj_with(obj.as_bytes(), "test.obj", 1.0, &options, &mut serve(&[])).unwrap();
+    assert_eq!(desc.materials.len(), 1);
+    assert_eq!(desc.materials[0].name, DEFAULT_MATERIAL_NAME);
+    assert!(
+        warning_lines(&desc, "no material").is_empty(),
+        "{:?}",
+        desc.warnings
+    );
+    assert_eq!(warning_lines(&desc, "'l'"), [5]);
+    // The same file, materials used: the warning is there.
+    let desc = parse(obj).unwrap();
+    assert_eq!(warning_lines(&desc, "no material"), [4]);
+}
+
 #[test]
 fn unknown_material_falls_back_with_warning() {
     let obj = "\
