@@ -1,5 +1,22 @@
-//! What the readers' messages share: names from the input quoted for a message.
-//! (`show` is the OBJ and glTF readers' style, `quote` the Mitsuba and PLY readers'.)
+//! What the readers' messages share: names from the input quoted for a message (`show`
+//! is the OBJ and glTF readers' style, `quote` the Mitsuba and PLY readers'), and located
+//! parse errors and warnings.
+
+use radiosity::scene::Warning;
+use radiosity::{Error, ErrorKind, SourceLoc};
+
+/// A parse error at `location`.
+pub(crate) fn parse_error(location: SourceLoc, message: impl Into<String>) -> Error {
+    Error::at(ErrorKind::Parse, location, message)
+}
+
+/// A warning at `location`.
+pub(crate) fn warning(location: SourceLoc, message: impl Into<String>) -> Warning {
+    Warning {
+        message: message.into(),
+        location: Some(location),
+    }
+}
 
 /// A token or name from the input, quoted for a message (`'name'`): control characters
 /// escaped, names longer than 40 characters shortened with `…`.

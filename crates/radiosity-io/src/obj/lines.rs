@@ -1,24 +1,13 @@
 //! Logical lines of OBJ and MTL files (comments removed, `\` continuations joined, the
-//! line numbers kept), and the located errors and warnings both readers give.
+//! line numbers kept), and the locations both readers' messages give.
 
-use radiosity::scene::Warning;
-use radiosity::{Error, ErrorKind, Result, SourceLoc};
+use crate::messages::parse_error;
+use radiosity::{Result, SourceLoc};
 
 pub(super) fn loc(file: &str, line: u32) -> SourceLoc {
     SourceLoc {
         file: file.to_owned(),
         line,
-    }
-}
-
-pub(super) fn parse_error(location: SourceLoc, message: impl Into<String>) -> Error {
-    Error::at(ErrorKind::Parse, location, message)
-}
-
-pub(super) fn warning(location: SourceLoc, message: impl Into<String>) -> Warning {
-    Warning {
-        message: message.into(),
-        location: Some(location),
     }
 }
 

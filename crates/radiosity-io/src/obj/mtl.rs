@@ -1,9 +1,9 @@
 //! MTL material libraries: `newmtl`, `Kd`, `Ke`, `two_sided`, and what `illum`, `Ks` and
 //! `Ni` make of a material (a mirror or glass for the ray tracer).
 
-use super::lines::{loc, parse_error, rest_of_line, warning, LineReader};
+use super::lines::{loc, rest_of_line, LineReader};
 use super::DEFAULT_REFLECTANCE;
-use crate::messages::show;
+use crate::messages::{parse_error, show, warning};
 use radiosity::scene::{MaterialDesc, Specular, Warning};
 use radiosity::{Result, Rgb, SourceLoc};
 use std::str::SplitWhitespace;

@@ -1,9 +1,9 @@
 //! The OBJ statements: vertices, faces, objects and groups, `usemtl` and `mtllib`.
 
-use super::lines::{loc, parse_error, rest_of_line, warning};
+use super::lines::{loc, rest_of_line};
 use super::mtl::parse_mtl;
 use super::{ObjOptions, DEFAULT_MATERIAL_NAME, DEFAULT_REFLECTANCE};
-use crate::messages::show;
+use crate::messages::{parse_error, show, warning};
 use crate::paths;
 use radiosity::scene::{FaceDesc, MaterialDesc, ObjectDesc, SceneDesc};
 use radiosity::{Result, Rgb, SourceLoc, Vec3};
