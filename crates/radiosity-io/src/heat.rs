@@ -9,6 +9,7 @@
 
 use std::collections::HashMap;
 
+use crate::messages::line_of;
 use radiosity::thermal::{Condition, FaceCondition};
 use radiosity::{Error, ErrorKind, SourceLoc};
 use serde::Deserialize;
@@ -68,15 +69,6 @@ struct Entry {
     adiabatic: Option<Spanned<bool>>,
 }
 
-/// 1-based line of a byte offset.
-fn line_of(text: &str, offset: usize) -> u32 {
-    text.as_bytes()[..offset.min(text.len())]
-        .iter()
-        .filter(|&&b| b == b'\n')
-        .count() as u32
-        + 1
-}
-
 fn parse_error(file: &str, line: u32, message: impl Into<String>) -> Error {
     Error::at(
         ErrorKind::Parse,
@@ -118,10 +110,13 @@ const EXACTLY_ONE: &str =
 /// Parse the TOML form (see `docs/heat.md`). `file` names the text in messages.
 pub fn parse_heat_toml(text: &str, file: &str) -> radiosity::Result<HeatSpec> {
     let root: Root = toml::from_str(text).map_err(|e| {
-        let line = e.span().map(|s| line_of(text, s.start)).unwrap_or(1);
+        let line = e
+            .span()
+            .map(|s| line_of(text.as_bytes(), s.start))
+            .unwrap_or(1);
         parse_error(file, line, e.message().trim_end().to_string())
     })?;
-    let at = |offset: usize| line_of(text, offset);
+    let at = |offset: usize| line_of(text.as_bytes(), offset);
     let ambient_temperature = match &root.ambient_temperature {
         None => None,
         Some(t) => Some(

@@ -5,6 +5,15 @@
 use radiosity::scene::Warning;
 use radiosity::{Error, ErrorKind, SourceLoc};
 
+/// The 1-based line of byte `offset` of `bytes` (the last line past the end).
+pub(crate) fn line_of(bytes: &[u8], offset: usize) -> u32 {
+    let newlines = bytes[..offset.min(bytes.len())]
+        .iter()
+        .filter(|&&b| b == b'\n')
+        .count();
+    u32::try_from(newlines).map_or(u32::MAX, |n| n.saturating_add(1))
+}
+
 /// A parse error at `location`.
 pub(crate) fn parse_error(location: SourceLoc, message: impl Into<String>) -> Error {
     Error::at(ErrorKind::Parse, location, message)
@@ -56,6 +65,14 @@ mod tests {
         assert_eq!(show("a\nb\t"), "'a\\nb\\t'");
         let long = "é".repeat(50);
         assert_eq!(show(&long), format!("'{}…'", "é".repeat(40)));
+    }
+
+    /// Byte offsets map to 1-based lines; offsets past the end to the last line.
+    #[test]
+    fn offsets_map_to_their_lines() {
+        let text = b"a\nbc\n\nd";
+        let lines: Vec<u32> = (0..=text.len() + 2).map(|o| line_of(text, o)).collect();
+        assert_eq!(lines, [1, 1, 2, 2, 2, 3, 4, 4, 4, 4]);
     }
 
     /// Strings are quoted as Rust writes them and cut at 60 characters.

@@ -6,6 +6,7 @@
 //! meshes are converted to metres as they are merged. Unknown keys are errors naming the
 //! key, the file and the line.
 
+use crate::messages::line_of;
 use radiosity::geometry::polygon;
 use radiosity::photometry::Convention;
 use radiosity::scene::{CameraDesc, SceneDesc};
@@ -126,15 +127,6 @@ struct SolverEntry {
     memory_budget_gib: Option<f64>,
 }
 
-/// 1-based line of a byte offset.
-fn line_of(text: &str, offset: usize) -> u32 {
-    text.as_bytes()[..offset.min(text.len())]
-        .iter()
-        .filter(|&&b| b == b'\n')
-        .count() as u32
-        + 1
-}
-
 fn units(u: &Option<String>, loc: &SourceLoc) -> radiosity::Result<f64> {
     match u.as_deref() {
         None | Some("m") => Ok(1.0),
@@ -167,12 +159,15 @@ pub fn parse_scene_file(
     let text = std::str::from_utf8(text).map_err(|e| {
         Error::at(
             ErrorKind::Parse,
-            here(line_of_bytes(text, e.valid_up_to())),
+            here(line_of(text, e.valid_up_to())),
             "the scene file is not UTF-8",
         )
     })?;
     let root: Root = toml::from_str(text).map_err(|e| {
-        let line = e.span().map(|s| line_of(text, s.start)).unwrap_or(0);
+        let line = e
+            .span()
+            .map(|s| line_of(text.as_bytes(), s.start))
+            .unwrap_or(0);
         Error::at(ErrorKind::Parse, here(line), e.message().to_string())
     })?;
     let mut desc = SceneDesc {
@@ -187,7 +182,7 @@ pub fn parse_scene_file(
         ));
     }
     for m in &root.mesh {
-        let loc = here(line_of(text, m.span().start));
+        let loc = here(line_of(text.as_bytes(), m.span().start));
         let entry = m.get_ref();
         let scale = units(&entry.units, &loc)?;
         let path = crate::paths::resolve("", &entry.file, allow_outside_paths)
@@ -202,7 +197,7 @@ pub fn parse_scene_file(
         merge(&mut desc, part);
     }
     for m in &root.material {
-        let loc = here(line_of(text, m.span().start));
+        let loc = here(line_of(text.as_bytes(), m.span().start));
         let e = m.get_ref();
         let mut found = false;
         for mat in desc.materials.iter_mut().filter(|x| x.name == e.name) {
@@ -223,7 +218,7 @@ pub fn parse_scene_file(
         }
     }
     for l in &root.light {
-        let loc = here(line_of(text, l.span().start));
+        let loc = here(line_of(text.as_bytes(), l.span().start));
         let e = l.get_ref();
         let radiance = light_radiance(&desc, e, &loc, convention)?;
         if e.efficacy_lm_per_w.is_some() {
@@ -242,7 +237,7 @@ pub fn parse_scene_file(
     }
     let mut cameras = Vec::new();
     for c in &root.camera {
-        let loc = here(line_of(text, c.span().start));
+        let loc = here(line_of(text.as_bytes(), c.span().start));
         let e = c.get_ref();
         let s = units(&e.units, &loc)?;
         cameras.push(CameraDesc {
@@ -274,14 +269,6 @@ pub fn parse_scene_file(
         options.memory_budget_gib = s.memory_budget_gib;
     }
     Ok(SceneFile { desc, options })
-}
-
-fn line_of_bytes(bytes: &[u8], offset: usize) -> u32 {
-    bytes[..offset.min(bytes.len())]
-        .iter()
-        .filter(|&&b| b == b'\n')
-        .count() as u32
-        + 1
 }
 
 fn no_material(desc: &SceneDesc, name: &str, loc: SourceLoc) -> Error {
