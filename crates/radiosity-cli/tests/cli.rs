@@ -1573,4 +1573,201 @@ fn huge_coordinates_are_called_too_large() {
         assert_fails_cleanly(&dir, &[cmd, "huge.obj"], &["huge.obj:4", "too large"])
             .assert_stderr_lacks("area is inf");
     }
+// ---------------------------------------------------------------------------------------
+// Paths a scene may reach (issue 13)
+// ---------------------------------------------------------------------------------------
+
+/// A glTF file holding one emitting quad, its buffer at `buffer_uri` (60 bytes: see
+/// [`gltf_quad_bin`]) and, when `texture_uri` is given, a base colour texture there.
+fn gltf_quad(buffer_uri: &str, texture_uri: Option<&str>) -> String {
+    let mut material = serde_json::json!({
+        "name": "lamp",
+        "pbrMetallicRoughness": {"baseColorFactor": [0.5, 0.5, 0.5, 1.0], "metallicFactor": 0.0},
+        "emissiveFactor": [1.0, 1.0, 1.0],
+    });
+    let mut doc = serde_json::json!({
+        "asset": {"version": "2.0"},
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0, "name": "lamp"}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1, "material": 0}]}],
+        "buffers": [{"byteLength": 60, "uri": buffer_uri}],
+        "bufferViews": [
+            {"buffer": 0, "byteOffset": 0, "byteLength": 48},
+            {"buffer": 0, "byteOffset": 48, "byteLength": 12},
+        ],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3",
+             "min": [0.0, 0.0, 0.0], "max": [1.0, 0.0, 1.0]},
+            {"bufferView": 1, "componentType": 5123, "count": 6, "type": "SCALAR"},
+        ],
+    });
+    if let Some(uri) = texture_uri {
+        material["pbrMetallicRoughness"]["baseColorTexture"] = serde_json::json!({"index": 0});
+        doc["textures"] = serde_json::json!([{"source": 0}]);
+        doc["images"] = serde_json::json!([{"uri": uri}]);
+    }
+    doc["materials"] = serde_json::json!([material]);
+    doc.to_string()
+}
+
+/// The buffer of [`gltf_quad`]: four corners of the unit square at y = 0 and two
+/// triangles (16-bit indices).
+fn gltf_quad_bin() -> Vec<u8> {
+    let mut bin = Vec::new();
+    for p in [
+        [0.0f32, 0.0, 0.0],
+        [0.0, 0.0, 1.0],
+        [1.0, 0.0, 1.0],
+        [1.0, 0.0, 0.0],
+    ] {
+        for c in p {
+            bin.extend_from_slice(&c.to_le_bytes());
+        }
+    }
+    for i in [0u16, 1, 2, 0, 2, 3] {
+        bin.extend_from_slice(&i.to_le_bytes());
+    }
+    bin
+}
+
+/// A 2 × 2 grey PNG.
+fn grey_png() -> Vec<u8> {
+    let img = image::RgbImage::from_pixel(2, 2, image::Rgb([128, 128, 128]));
+    let mut out = std::io::Cursor::new(Vec::new());
+    img.write_to(&mut out, image::ImageFormat::Png)
+        .expect("encode a PNG");
+    out.into_inner()
+}
+
+/// A Mitsuba scene of one OBJ shape read from `filename`.
+fn mitsuba_obj_scene(filename: &str) -> String {
+    format!(
+        "<scene version=\"3.0.0\">\n  <shape type=\"obj\">\n    <string name=\"filename\" \
+         value=\"{filename}\"/>\n  </shape>\n</scene>\n"
+    )
+}
+
+/// Issue 13: a `..` that stays inside the scene's folder is resolved, in every format alike:
+/// an OBJ's mtllib, a glTF buffer, a Mitsuba shape's file, a TOML mesh, and the mtllib of
+/// an OBJ that a TOML scene lists from a subfolder (its '..' climbs back to the TOML's
+/// folder, the root). Before, all but Mitsuba refused any '..'.
+#[test]
+fn a_dot_dot_that_stays_inside_the_scene_folder_loads_in_every_format() {
+    let dir = TempDir::new("dot-dot-inside");
+    small_scene(&dir);
+    dir.write(
+        "up.obj",
+        GOOD_OBJ.replace("mtllib scene.mtl", "mtllib sub/../scene.mtl"),
+    );
+    dir.write("quad.bin", gltf_quad_bin());
+    dir.write("quad.gltf", gltf_quad("sub/../quad.bin", None));
+    dir.write("room.xml", mitsuba_obj_scene("sub/../scene.obj"));
+    dir.write("room.toml", "[[mesh]]\nfile = \"sub/../scene.obj\"\n");
+    fs::create_dir_all(dir.join("meshes")).unwrap();
+    dir.write(
+        "meshes/room.obj",
+        GOOD_OBJ.replace("mtllib scene.mtl", "mtllib ../scene.mtl"),
+    );
+    dir.write("nested.toml", "[[mesh]]\nfile = \"meshes/room.obj\"\n");
+    for scene in [
+        "up.obj",
+        "quad.gltf",
+        "room.xml",
+        "room.toml",
+        "nested.toml",
+    ] {
+        // Without the MTL (or buffer) the scene would have no emitter and fail.
+        let run = ok(&dir, &["inspect", scene]);
+        for needle in ["cannot", "outside", "default material"] {
+            assert!(!run.stdout.contains(needle), "{scene}: {}", run.describe());
+        }
+    }
+    // One '..' more leaves the folder, and is refused naming the reference and the flag.
+    dir.write("out.toml", "[[mesh]]\nfile = \"sub/../../scene.obj\"\n");
+    assert_fails_cleanly(
+        &dir,
+        &["inspect", "out.toml"],
+        &[
+            "out.toml:1",
+            "'sub/../../scene.obj'",
+            "--allow-outside-paths",
+        ],
+    );
+}
+
+/// Issue 13: a symbolic link inside the scene's folder that points outside it is refused,
+/// with an error naming the referencing file and the link, whether it is an MTL library
+/// (which, unreadable, would only be a warning), a glTF texture (likewise), a TOML mesh or
+/// a Mitsuba shape's mesh; `--allow-outside-paths` lets each load.
+#[cfg(unix)]
+#[test]
+fn symbolic_links_out_of_the_scene_folder_need_the_flag() {
+    use std::os::unix::fs::symlink;
+    let dir = TempDir::new("symlinks-out");
+    fs::create_dir_all(dir.join("outside")).unwrap();
+    fs::create_dir_all(dir.join("scene")).unwrap();
+    dir.write("outside/lamp.mtl", GOOD_MTL);
+    dir.write("outside/mesh.obj", GOOD_OBJ);
+    dir.write("outside/tex.png", grey_png());
+    for name in ["lamp.mtl", "mesh.obj", "tex.png"] {
+        let link = format!("scene/{name}");
+        symlink(format!("../outside/{name}"), dir.join(&link)).unwrap();
+    }
+    dir.write(
+        "scene/room.obj",
+        GOOD_OBJ.replace("mtllib scene.mtl", "mtllib lamp.mtl"),
+    );
+    // The mesh behind the link names scene.mtl, read from the scene's folder.
+    dir.write("scene/scene.mtl", GOOD_MTL);
+    dir.write("scene/quad.bin", gltf_quad_bin());
+    dir.write("scene/quad.gltf", gltf_quad("quad.bin", Some("tex.png")));
+    dir.write("scene/room.toml", "[[mesh]]\nfile = \"mesh.obj\"\n");
+    dir.write("scene/room.xml", mitsuba_obj_scene("mesh.obj"));
+    for (scene, link) in [
+        ("scene/room.obj", "scene/lamp.mtl"),
+        ("scene/quad.gltf", "scene/tex.png"),
+        ("scene/room.toml", "scene/mesh.obj"),
+        ("scene/room.xml", "scene/mesh.obj"),
+    ] {
+        let run = assert_fails_cleanly(
+            &dir,
+            &["inspect", scene],
+            &[
+                &format!("{scene} refers to {link}"),
+                "symbolic link",
+                "outside the scene's folder",
+                "--allow-outside-paths",
+            ],
+        );
+        assert!(!run.stdout.contains("objects"), "{}", run.describe());
+        let run = ok(&dir, &["inspect", scene, "--allow-outside-paths"]);
+        assert!(
+            !run.stdout.contains("cannot"),
+            "{scene}: the linked file should be read: {}",
+            run.describe()
+        );
+    }
+    // A linked folder is followed the same way.
+    symlink("../outside", dir.join("scene/linked")).unwrap();
+    dir.write(
+        "scene/deep.obj",
+        GOOD_OBJ.replace("mtllib scene.mtl", "mtllib linked/lamp.mtl"),
+    );
+    assert_fails_cleanly(
+        &dir,
+        &["inspect", "scene/deep.obj"],
+        &[
+            "scene/deep.obj refers to scene/linked/lamp.mtl",
+            "symbolic link",
+        ],
+    );
+    // Links that stay inside the folder are fine.
+    symlink("scene.mtl", dir.join("scene/alias.mtl")).unwrap();
+    dir.write(
+        "scene/alias.obj",
+        GOOD_OBJ.replace("mtllib scene.mtl", "mtllib alias.mtl"),
+    );
+    let run = ok(&dir, &["inspect", "scene/alias.obj"]);
+    assert!(!run.stdout.contains("cannot"), "{}", run.describe());
 }

@@ -6,6 +6,7 @@
 //! meshes are converted to metres as they are merged. Unknown keys are errors naming the
 //! key, the file and the line.
 
+use crate::messages::line_of;
 use radiosity::geometry::polygon;
 use radiosity::photometry::Convention;
 use radiosity::scene::{CameraDesc, SceneDesc};
@@ -126,15 +127,6 @@ struct SolverEntry {
     memory_budget_gib: Option<f64>,
 }
 
-/// 1-based line of a byte offset.
-fn line_of(text: &str, offset: usize) -> u32 {
-    text.as_bytes()[..offset.min(text.len())]
-        .iter()
-        .filter(|&&b| b == b'\n')
-        .count() as u32
-        + 1
-}
-
 fn units(u: &Option<String>, loc: &SourceLoc) -> radiosity::Result<f64> {
     match u.as_deref() {
         None | Some("m") => Ok(1.0),
@@ -148,24 +140,11 @@ fn units(u: &Option<String>, loc: &SourceLoc) -> radiosity::Result<f64> {
     }
 }
 
-/// Whether a path stays inside the scene's folder (relative, no `..`).
-pub fn path_stays_inside(path: &str) -> bool {
-    let p = std::path::Path::new(path);
-    !p.is_absolute()
-        && !path.starts_with('/')
-        && !path.starts_with('\\')
-        && p.components().all(|c| {
-            matches!(
-                c,
-                std::path::Component::Normal(_) | std::path::Component::CurDir
-            )
-        })
-}
-
 /// Parse a scene file. `load_mesh(path, metres_per_unit)` reads and parses the mesh file
-/// at `path` (as written in the scene file, relative to its folder; the caller picks the
-/// format by extension) with the entry's unit. Paths that leave the scene's folder are
-/// refused unless `allow_outside_paths`.
+/// at `path` (relative to the scene file's folder, the root, as resolved by
+/// [`crate::paths::resolve`]; the caller picks the format by extension) with the entry's
+/// unit. Paths that leave the scene file's folder are refused unless
+/// `allow_outside_paths`.
 pub fn parse_scene_file(
     text: &[u8],
     file: &str,
@@ -180,12 +159,15 @@ pub fn parse_scene_file(
     let text = std::str::from_utf8(text).map_err(|e| {
         Error::at(
             ErrorKind::Parse,
-            here(line_of_bytes(text, e.valid_up_to())),
+            here(line_of(text, e.valid_up_to())),
             "the scene file is not UTF-8",
         )
     })?;
     let root: Root = toml::from_str(text).map_err(|e| {
-        let line = e.span().map(|s| line_of(text, s.start)).unwrap_or(0);
+        let line = e
+            .span()
+            .map(|s| line_of(text.as_bytes(), s.start))
+            .unwrap_or(0);
         Error::at(ErrorKind::Parse, here(line), e.message().to_string())
     })?;
     let mut desc = SceneDesc {
@@ -200,21 +182,12 @@ pub fn parse_scene_file(
         ));
     }
     for m in &root.mesh {
-        let loc = here(line_of(text, m.span().start));
+        let loc = here(line_of(text.as_bytes(), m.span().start));
         let entry = m.get_ref();
         let scale = units(&entry.units, &loc)?;
-        if !allow_outside_paths && !path_stays_inside(&entry.file) {
-            return Err(Error::at(
-                ErrorKind::Parse,
-                loc,
-                format!(
-                    "mesh path '{}' leaves the scene's folder (absolute or through '..'); \
-                     pass --allow-outside-paths to allow it",
-                    entry.file
-                ),
-            ));
-        }
-        let part = load_mesh(&entry.file, scale).map_err(|e| {
+        let path = crate::paths::resolve("", &entry.file, allow_outside_paths)
+            .map_err(|m| Error::at(ErrorKind::Parse, loc.clone(), format!("mesh file {m}")))?;
+        let part = load_mesh(&path, scale).map_err(|e| {
             if e.location.is_some() {
                 e
             } else {
@@ -224,7 +197,7 @@ pub fn parse_scene_file(
         merge(&mut desc, part);
     }
     for m in &root.material {
-        let loc = here(line_of(text, m.span().start));
+        let loc = here(line_of(text.as_bytes(), m.span().start));
         let e = m.get_ref();
         let mut found = false;
         for mat in desc.materials.iter_mut().filter(|x| x.name == e.name) {
@@ -245,7 +218,7 @@ pub fn parse_scene_file(
         }
     }
     for l in &root.light {
-        let loc = here(line_of(text, l.span().start));
+        let loc = here(line_of(text.as_bytes(), l.span().start));
         let e = l.get_ref();
         let radiance = light_radiance(&desc, e, &loc, convention)?;
         if e.efficacy_lm_per_w.is_some() {
@@ -264,7 +237,7 @@ pub fn parse_scene_file(
     }
     let mut cameras = Vec::new();
     for c in &root.camera {
-        let loc = here(line_of(text, c.span().start));
+        let loc = here(line_of(text.as_bytes(), c.span().start));
         let e = c.get_ref();
         let s = units(&e.units, &loc)?;
         cameras.push(CameraDesc {
@@ -296,14 +269,6 @@ pub fn parse_scene_file(
         options.memory_budget_gib = s.memory_budget_gib;
     }
     Ok(SceneFile { desc, options })
-}
-
-fn line_of_bytes(bytes: &[u8], offset: usize) -> u32 {
-    bytes[..offset.min(bytes.len())]
-        .iter()
-        .filter(|&&b| b == b'\n')
-        .count() as u32
-        + 1
 }
 
 fn no_material(desc: &SceneDesc, name: &str, loc: SourceLoc) -> Error {
@@ -592,7 +557,7 @@ o lamp\nusemtl lamp\nv 0 2000 0\nv 0 2000 -500\nv 500 2000 -500\nv 500 2000 0\nf
             &mut |_, _| unreachable!(),
         )
         .unwrap_err();
-        assert!(e.message.contains("leaves the scene's folder"), "{e}");
+        assert!(e.message.contains("outside the scene's folder"), "{e}");
         let e = parse_scene_file(
             b"[[mesh]]\nfile = \"/etc/x.obj\"\n",
             "s.toml",
@@ -602,7 +567,9 @@ o lamp\nusemtl lamp\nv 0 2000 0\nv 0 2000 -500\nv 500 2000 -500\nv 500 2000 0\nf
         )
         .unwrap_err();
         assert!(e.message.contains("--allow-outside-paths"), "{e}");
-        assert!(path_stays_inside("meshes/a.obj") && !path_stays_inside("a/../../b.obj"));
+        assert_eq!(e.location.as_ref().unwrap().line, 1, "{e}");
+        // A '..' that stays inside the folder is resolved before the mesh is loaded.
+        assert!(load("[[mesh]]\nfile = \"meshes/../room.obj\"\nunits = \"mm\"\n").is_ok());
     }
 
     #[test]
