@@ -1573,6 +1573,7 @@ fn huge_coordinates_are_called_too_large() {
         assert_fails_cleanly(&dir, &[cmd, "huge.obj"], &["huge.obj:4", "too large"])
             .assert_stderr_lacks("area is inf");
     }
+}
 // ---------------------------------------------------------------------------------------
 // Paths a scene may reach (issue 13)
 // ---------------------------------------------------------------------------------------

@@ -195,7 +195,9 @@ impl<'a> Hemicube<'a> {
     pub fn with_near_field(mut self, pairs: super::nearfield::NearField<'a>) -> Self {
         if pairs.k() > 0.0 {
             let (start, list) = pairs.pairs();
-            let area_factor = (0..list.len()).map(|_| std::sync::OnceLock::new()).collect();
+            let area_factor = (0..list.len())
+                .map(|_| std::sync::OnceLock::new())
+                .collect();
             self.near_field = Some(NearField {
                 pairs,
                 start,
