@@ -19,8 +19,8 @@
 //! Every test runs the binary in its own fresh directory under the system temp dir
 //! (removed at the end; kept, and named on stderr, when the test fails).
 
-use radiosity_io::matrix::{self, Dense};
 mod common;
+use common::matrix::Dense;
 use common::*;
 use std::f64::consts::PI;
 use std::fs;

@@ -3,6 +3,8 @@
 
 #![allow(dead_code)] // each test crate uses its own part
 
+pub mod matrix;
+
 use std::collections::BTreeSet;
 use std::fs;
 use std::path::{Path, PathBuf};
