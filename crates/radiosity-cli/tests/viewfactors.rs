@@ -3,6 +3,8 @@
 //!
 //! * The unit cube against the closed forms for parallel and perpendicular unit squares
 //!   (Howell C-11, C-14), in every matrix format, with its error file.
+//! * NumPy and SciPy themselves read every format of a 1×1×2 box (skipped without them,
+//!   unless `RADIOSITY_REQUIRE_PYTHON=1`, as CI sets it).
 //! * Additivity: a cube split into k×k quads per wall, grouped by wall (`--groups`) or
 //!   split by `--max-face-size`, gives the same wall-to-wall factors.
 //! * The Cornell box (open at the front): light → floor with and without occlusion,
@@ -386,6 +388,107 @@ fn unit_cube_matches_closed_forms_in_every_format() {
         for (k, (a, b)) in e.values.iter().zip(&g.values).enumerate() {
             assert_eq!(a.to_bits(), b.to_bits(), "{err}: entry {k}: {a} vs {b}");
         }
+    }
+}
+
+/// The exact 6 × 6 wall-to-wall matrix of the 1 × 1 × 2 box (the unit cube stretched to
+/// height 2), walls in [`WALLS`] order: floor and ceiling are 1 × 1, the sides 1 × 2.
+fn tall_box_exact() -> Dense {
+    let end = |w: usize| w < 2;
+    let mut values = vec![0.0; 36];
+    for i in 0..6 {
+        for j in 0..6 {
+            values[i * 6 + j] = if i == j {
+                0.0
+            } else if j == opposite(i) && end(i) {
+                f_parallel(1.0, 1.0, 2.0)
+            } else if j == opposite(i) {
+                f_parallel(1.0, 2.0, 1.0)
+            } else if end(i) {
+                // End to side: they share an edge of length 1; the end reaches 1 from
+                // it, the side 2 (and the other way round below).
+                f_perpendicular(1.0, 2.0, 1.0)
+            } else if end(j) {
+                f_perpendicular(2.0, 1.0, 1.0)
+            } else {
+                // Two sides share the long edge, of length 2.
+                f_perpendicular(1.0, 1.0, 2.0)
+            };
+        }
+    }
+    Dense {
+        rows: 6,
+        cols: 6,
+        values,
+    }
+}
+
+/// NumPy and SciPy themselves read the four files of the 1 × 1 × 2 box: `numpy.load`
+/// (NPY), `scipy.sparse.load_npz` (NPZ), `scipy.io.mmread` (MTX) and `numpy.loadtxt`
+/// (CSV) each give the matrix the Rust reader sees (bit for bit for NPY and CSV), with
+/// the closed forms to 1e-9, row sums 1 and reciprocity A_i F_ij = A_j F_ji with the
+/// areas of the rows file. Passes with a note on stderr where python3, NumPy or SciPy is
+/// missing, unless `RADIOSITY_REQUIRE_PYTHON=1`.
+#[test]
+fn numpy_and_scipy_read_every_matrix_format() {
+    let dir = TempDir::new("numpy-scipy");
+    let mut tall = Mesh::cube(1);
+    for p in &mut tall.vertices {
+        p[2] *= 2.0;
+    }
+    dir.write("box.obj", tall.obj());
+    ok(
+        &dir,
+        &[
+            "viewfactors",
+            "box.obj",
+            "-o",
+            "F.npy",
+            "--rows",
+            "rows.csv",
+        ],
+    );
+    for out in ["F.npz", "F.mtx", "F.csv"] {
+        ok(&dir, &["viewfactors", "box.obj", "-o", out]);
+    }
+    // The Rust side of the comparison, checked here too.
+    let f = read_matrix(&dir.join("F.npy"));
+    let exact = tall_box_exact();
+    assert!(max_diff(&f, &exact) < 1e-9, "{f:?}\nvs\n{exact:?}");
+    let bits = |m: &Dense| {
+        let b: Vec<String> = m.values.iter().map(|x| x.to_bits().to_string()).collect();
+        b.join(",")
+    };
+    let script = r#"
+import sys
+import numpy as np, scipy.sparse as sp, scipy.io as sio
+d, rust, exact = sys.argv[1], sys.argv[2], sys.argv[3]
+floats = lambda s: np.array([int(b) for b in s.split(',')], dtype=np.uint64).view(np.float64).reshape(6, 6)
+rust, exact = floats(rust), floats(exact)
+npy = np.load(d + '/F.npy')
+assert npy.dtype == np.float64 and npy.shape == (6, 6) and npy.flags.c_contiguous, (npy.dtype, npy.shape)
+npz = sp.load_npz(d + '/F.npz')
+assert npz.format == 'csr' and npz.shape == (6, 6) and npz.dtype == np.float64, (npz.format, npz.shape)
+mtx = sio.mmread(d + '/F.mtx')
+assert sp.issparse(mtx) and mtx.shape == (6, 6), (type(mtx), mtx.shape)
+assert npz.nnz == mtx.nnz >= np.count_nonzero(rust), (npz.nnz, mtx.nnz)
+csv = np.loadtxt(d + '/F.csv', delimiter=',')
+assert csv.shape == (6, 6), csv.shape
+area = np.loadtxt(d + '/rows.csv', delimiter=',', skiprows=1, usecols=3)
+assert np.array_equal(area, [1, 1, 2, 2, 2, 2]), area
+for name, m, same_bits in [('npy', npy, True), ('npz', npz.toarray(), False), ('mtx', mtx.toarray(), False), ('csv', csv, True)]:
+    if same_bits:
+        assert np.array_equal(m.view(np.uint64), rust.view(np.uint64)), (name, m - rust)
+    else:
+        assert np.array_equal(m, rust), (name, m - rust)
+    assert np.abs(m - exact).max() < 1e-9, (name, m - exact)
+    assert np.abs(m.sum(axis=1) - 1).max() < 1e-9, (name, m.sum(axis=1))
+    flux = area[:, None] * m
+    assert np.abs(flux - flux.T).max() < 1e-9, (name, flux - flux.T)
+"#;
+    let d = dir.path.to_str().expect("a UTF-8 temp path");
+    if python(script, &[d, &bits(&f), &bits(&exact)]) {
+        eprintln!("NumPy and SciPy read F.npy, F.npz, F.mtx and F.csv");
     }
 }
 

@@ -240,3 +240,46 @@ pub fn read_json(path: &Path) -> serde_json::Value {
     let text = fs::read_to_string(path).unwrap_or_else(|e| panic!("read {}: {e}", path.display()));
     serde_json::from_str(&text).unwrap_or_else(|e| panic!("parse {}: {e}\n{text}", path.display()))
 }
+
+/// Whether `RADIOSITY_REQUIRE_PYTHON=1` demands python3 with NumPy and SciPy (CI sets it).
+pub fn python_required() -> bool {
+    std::env::var("RADIOSITY_REQUIRE_PYTHON").is_ok_and(|v| v == "1")
+}
+
+/// Run `python3 -c script args...` and assert that it succeeds. When python3, NumPy or
+/// SciPy is missing, say so on stderr and return false, unless [`python_required`]: then
+/// fail.
+pub fn python(script: &str, args: &[&str]) -> bool {
+    let probe = Command::new("python3")
+        .args(["-c", "import numpy, scipy.sparse, scipy.io"])
+        .output();
+    let missing = match probe {
+        Err(e) => Some(format!("python3 cannot be run ({e})")),
+        Ok(o) if !o.status.success() => Some(format!(
+            "python3 has no NumPy or SciPy ({})",
+            String::from_utf8_lossy(&o.stderr)
+                .lines()
+                .last()
+                .unwrap_or("")
+        )),
+        Ok(_) => None,
+    };
+    if let Some(why) = missing {
+        assert!(!python_required(), "RADIOSITY_REQUIRE_PYTHON=1, but {why}");
+        eprintln!("skipped: {why}");
+        return false;
+    }
+    let out = Command::new("python3")
+        .arg("-c")
+        .arg(script)
+        .args(args)
+        .output()
+        .expect("run python3");
+    assert!(
+        out.status.success(),
+        "python3 check failed:\n{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    true
+}

@@ -1,8 +1,10 @@
 //! Tests of the matrix writers. The files are read back with the `npyz` and `zip` crates
-//! (NPY, NPZ) and a few lines of parsing (CSV, Matrix Market).
+//! (NPY, NPZ) and a few lines of parsing (CSV, Matrix Market); the NPZ with ZIP64 records
+//! is also read by SciPy where Python has it.
 
 use super::*;
 use std::io::{Cursor, Read};
+use std::process::Command;
 
 /// An owned CSR matrix for tests.
 struct Csr {
@@ -354,6 +356,99 @@ fn output_is_reproducible() {
     let m = irregular();
     for format in ALL {
         assert_eq!(write(format, &m, &[]), write(format, &m, &[]), "{format:?}");
+    }
+}
+
+/// Whether `RADIOSITY_REQUIRE_PYTHON=1` demands python3 with NumPy and SciPy.
+fn python_required() -> bool {
+    std::env::var("RADIOSITY_REQUIRE_PYTHON").is_ok_and(|v| v == "1")
+}
+
+/// Run `python3 -c script args…` and assert it succeeds. When python3, NumPy or SciPy is
+/// missing, say so on stderr and return false, unless `RADIOSITY_REQUIRE_PYTHON=1`
+/// demands them: then fail.
+fn python(script: &str, args: &[&str]) -> bool {
+    let probe = Command::new("python3")
+        .args(["-c", "import numpy, scipy.sparse, scipy.io"])
+        .output();
+    let missing = match probe {
+        Err(e) => Some(format!("python3 cannot be run ({e})")),
+        Ok(o) if !o.status.success() => Some(format!(
+            "python3 has no NumPy or SciPy ({})",
+            String::from_utf8_lossy(&o.stderr)
+                .trim()
+                .lines()
+                .last()
+                .unwrap_or("")
+        )),
+        Ok(_) => None,
+    };
+    if let Some(why) = missing {
+        assert!(!python_required(), "RADIOSITY_REQUIRE_PYTHON=1, but {why}");
+        eprintln!("skipped: {why}");
+        return false;
+    }
+    let out = Command::new("python3")
+        .arg("-c")
+        .arg(script)
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "python3 check failed:\n{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    true
+}
+
+/// Python's `zipfile` sees ZIP64 extra fields and version 4.5 on every entry of a forced
+/// ZIP64 archive, and `scipy.sparse.load_npz` reads back the same CSR arrays, the values
+/// bit for bit (compared as stored: a dense copy would turn the stored -0 into +0).
+#[test]
+fn scipy_reads_zip64_npz() {
+    let m = irregular();
+    let path = std::env::temp_dir().join(format!(
+        "radiosity-io-zip64-{}-{:?}.npz",
+        std::process::id(),
+        std::thread::current().id()
+    ));
+    std::fs::write(&path, zip64_bytes(&m)).unwrap();
+    let list = |v: Vec<String>| v.join(",");
+    let script = r#"
+import sys, zipfile
+import numpy as np, scipy.sparse as sp
+path, shape, indptr, indices, data = sys.argv[1:]
+ints = lambda s: [int(x) for x in s.split(',')]
+with zipfile.ZipFile(path) as z:
+    infos = z.infolist()
+    assert [i.filename for i in infos] == ['indices.npy', 'indptr.npy', 'format.npy', 'shape.npy', 'data.npy'], infos
+    for i in infos:
+        assert i.compress_type == zipfile.ZIP_STORED, i
+        assert i.extract_version >= 45, (i.filename, i.extract_version)
+        assert i.extra[:2] == b'\x01\x00', (i.filename, i.extra)
+    assert z.testzip() is None
+m = sp.load_npz(path)
+assert m.format == 'csr' and m.shape == tuple(ints(shape)), (m.format, m.shape)
+assert m.indptr.tolist() == ints(indptr), m.indptr
+assert m.indices.tolist() == ints(indices), m.indices
+assert m.data.dtype == np.float64, m.data.dtype
+assert m.data.view(np.uint64).tolist() == ints(data), m.data
+"#;
+    let ran = python(
+        script,
+        &[
+            path.to_str().unwrap(),
+            &format!("{},{}", m.rows, m.cols),
+            &list(m.indptr.iter().map(|x| x.to_string()).collect()),
+            &list(m.indices.iter().map(|x| x.to_string()).collect()),
+            &list(bits(&m.data).iter().map(|x| x.to_string()).collect()),
+        ],
+    );
+    let _ = std::fs::remove_file(&path);
+    if ran {
+        eprintln!("scipy read the ZIP64 npz");
     }
 }
 
