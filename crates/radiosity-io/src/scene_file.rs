@@ -246,6 +246,7 @@ pub fn parse_scene_file(
             target: Vec3::from_array(e.target) * s,
             up: Vec3::from_array(e.up.unwrap_or([0.0, 1.0, 0.0])),
             fov_degrees: e.fov,
+            film_px: None,
         });
     }
     // The file's cameras come first: the first is the default.

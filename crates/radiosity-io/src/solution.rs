@@ -27,7 +27,7 @@ use std::io::Write;
 pub const MAGIC: &[u8; 7] = b"RADSOL\0";
 
 /// The format version this build writes and reads.
-pub const FORMAT_VERSION: u32 = 2; // 2: materials carry a specular part
+pub const FORMAT_VERSION: u32 = 3; // 2: materials carry a specular part; 3: cameras carry a film size, meshes are graded by the direct light
 
 /// A solved scene: its description, how it was meshed, and the per-element result.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

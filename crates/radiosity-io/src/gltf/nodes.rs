@@ -368,6 +368,7 @@ impl<'a> Loader<'a, '_> {
             target: eye + forward / fl,
             up: up / ul,
             fov_degrees,
+            film_px: None,
         });
         Ok(())
     }

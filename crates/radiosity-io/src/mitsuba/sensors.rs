@@ -173,6 +173,7 @@ impl Loader<'_> {
             target: eye + dir,
             up,
             fov_degrees: horizontal,
+            film_px: Some([width, height]),
         });
         Ok(())
     }

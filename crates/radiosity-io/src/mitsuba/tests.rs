@@ -289,6 +289,23 @@ fn horizontal_fov_from_each_fov_axis() {
     assert!(near(d.cameras[0].target, Vec3::Z));
 }
 
+/// The film's size reaches the camera (the renderer's default image size): given
+/// directly, through a `$name` default, or Mitsuba's own 768 × 576 when there is no film.
+#[test]
+fn the_film_size_reaches_the_camera() {
+    assert_eq!(camera_with("", "", 256, 128).film_px, Some([256, 128]));
+    let d = parse(&scene(
+        "<default name=\"res\" value=\"64\"/>\
+         <sensor type=\"perspective\"><film type=\"hdrfilm\">\
+         <integer name=\"width\" value=\"$res\"/><integer name=\"height\" value=\"48\"/>\
+         </film></sensor>",
+    ))
+    .unwrap();
+    assert_eq!(d.cameras[0].film_px, Some([64, 48]));
+    let d = parse(&scene("<sensor type=\"perspective\"/>")).unwrap();
+    assert_eq!(d.cameras[0].film_px, Some([768, 576]));
+}
+
 #[test]
 fn cube_and_sphere_are_closed_with_outward_normals() {
     let d = parse(&scene(

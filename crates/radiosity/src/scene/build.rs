@@ -569,6 +569,7 @@ pub(super) fn camera(c: &CameraDesc, scale: f64) -> Result<Camera> {
         right,
         up: right.cross(forward),
         fov_degrees: c.fov_degrees,
+        film_px: c.film_px,
     })
 }
 

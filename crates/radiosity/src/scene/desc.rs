@@ -109,6 +109,10 @@ pub struct CameraDesc {
     pub up: Vec3,
     /// Horizontal field of view, degrees (0 < fov < 180).
     pub fov_degrees: f64,
+    /// The image size the scene file asks for, pixels (width, height): a Mitsuba
+    /// sensor's film. `None`: the file says nothing, and the renderer's default applies.
+    #[serde(default)]
+    pub film_px: Option<[u32; 2]>,
 }
 
 /// A non-fatal problem found while loading or building a scene.

@@ -183,6 +183,7 @@ pub fn interior_desc(detail: usize) -> SceneDesc {
         target: Vec3::new(7.0, 1.0, 5.0),
         up: Vec3::Y,
         fov_degrees: 75.0,
+        film_px: None,
     });
     d
 }

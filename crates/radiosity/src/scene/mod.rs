@@ -58,6 +58,8 @@ pub struct Camera {
     pub up: Vec3,
     /// Horizontal field of view, degrees.
     pub fov_degrees: f64,
+    /// The image size the scene file asks for, pixels (width, height), if any.
+    pub film_px: Option<[u32; 2]>,
 }
 
 impl Camera {
@@ -70,6 +72,7 @@ impl Camera {
                 target,
                 up,
                 fov_degrees,
+                film_px: None,
             },
             1.0,
         )

@@ -229,6 +229,7 @@ pub fn cornell_box_desc() -> SceneDesc {
         up: Vec3::Y,
         // 35 mm focal length on 25 mm film: 2 atan(12.5 / 35) ≈ 39.31°.
         fov_degrees: 2.0 * (12.5f64 / 35.0).atan().to_degrees(),
+        film_px: None,
     });
     // The data are in millimetres; every length a user gives a built-in scene is in
     // metres, as the engine's.
