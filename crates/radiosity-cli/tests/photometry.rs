@@ -349,3 +349,69 @@ fn help_states_the_units() {
         assert!(h.contains(needle), "--help lacks {needle}:\n{h}");
     }
 }
+
+/// Regression (the Cornell view blue but for the light): the default range leaves the
+/// light out, so the range printed stops far below the light's luminance, the light is
+/// drawn in the top colour (red) and the walls spread over the scale.
+#[test]
+fn the_default_false_colour_range_leaves_the_light_out() {
+    let dir = TempDir::new("photometry-range");
+    let mut args = vec![
+        "photometry",
+        "--false-colour",
+        "fc.png",
+        "--width",
+        "64",
+        "--height",
+        "64",
+        "--samples",
+        "2",
+    ];
+    args.extend(MESH);
+    let run = ok(&dir, &args);
+    let line = run
+        .stderr
+        .lines()
+        .find(|l| l.starts_with("false colour: luminance "))
+        .unwrap_or_else(|| panic!("no range line:\n{}", run.describe()));
+    let range = line["false colour: luminance ".len()..]
+        .split(' ')
+        .next()
+        .unwrap();
+    let (lo, hi) = range.split_once("..").unwrap();
+    let (lo, hi) = (num(lo), num(hi));
+    let le = y(RADIANCE, [18.387, 13.9873, 6.75357]);
+    assert!(
+        lo > 0.0 && hi < 0.2 * le,
+        "{lo}..{hi} cd/m² vs the light's {le}"
+    );
+    let png = image::load_from_memory(&dir.read("fc.png"))
+        .unwrap()
+        .into_rgb8();
+    let view: Vec<[u8; 3]> = (0..64)
+        .flat_map(|yy| (0..64).map(move |x| (x, yy)))
+        .map(|(x, yy)| png.get_pixel(x, yy).0)
+        .collect();
+    // The light: pure red pixels, all in the top middle of the view.
+    let red: Vec<usize> = (0..view.len())
+        .filter(|&k| view[k] == [255, 0, 0])
+        .collect();
+    assert!(!red.is_empty());
+    assert!(
+        red.iter()
+            .all(|&k| k / 64 < 16 && (20..44).contains(&(k % 64))),
+        "{red:?}"
+    );
+    // Fewer than half the pixels in the bottom eighth of the scale (blue to cyan-blue).
+    let bluish = view
+        .iter()
+        .filter(|c| c[2] > 200 && c[0] < 50 && c[1] < 128)
+        .count();
+    assert!(
+        bluish < view.len() / 2,
+        "{bluish} of {} pixels bluish",
+        view.len()
+    );
+    let warm = view.iter().filter(|c| c[0] > 200 && c[1] > 100).count();
+    assert!(warm > 0, "no wall in the upper half of the scale");
+}

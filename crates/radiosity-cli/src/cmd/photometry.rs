@@ -12,7 +12,7 @@ use radiosity::photometry::workplane::{
 };
 use radiosity::photometry::{per_element, Convention};
 use radiosity::render::falsecolour::{false_colour, ColourScale, Legend, Scale};
-use radiosity::render::{render_scalar, RenderSettings};
+use radiosity::render::{render_scalar_samples, RenderSettings};
 use radiosity::scene::{Camera, Scene};
 use radiosity::solve::Solution;
 use std::path::{Path, PathBuf};
@@ -68,11 +68,15 @@ pub struct PhotometryArgs {
     /// illuminance (lux, light arriving at the surfaces).
     #[arg(long, value_enum, default_value_t = QuantityArg::Luminance)]
     pub quantity: QuantityArg,
-    /// Colour range MIN,MAX in the quantity's unit (cd/m² or lux). Default: the view's
-    /// smallest to largest value; on a log scale its 1st to 99th percentile above 0.
+    /// Colour range MIN,MAX in the quantity's unit (cd/m² or lux). Default: the smallest
+    /// to largest value the view shows on surfaces that emit nothing (a light brighter
+    /// than that is drawn in the top colour); on a log scale their 1st to 99th
+    /// percentile above 0.
     #[arg(long, value_name = "MIN,MAX", value_parser = parse_range, allow_hyphen_values = true)]
     pub range: Option<[f64; 2]>,
-    /// Colour scale: linear, or log (log10; the range must be above 0).
+    /// Colour scale: linear, or log (log10; the range must be above 0). Ticks: 1, 2, 5 ×
+    /// 10^k on linear; on log the powers of ten, with 2 and 5 × 10^k added when the range
+    /// spans under three decades.
     #[arg(long, value_enum, default_value_t = ScaleArg::Linear)]
     pub scale: ScaleArg,
     /// Photometric convention: radiance = 179 lm/W × (0.265 R + 0.670 G + 0.065 B)
@@ -353,26 +357,19 @@ pub fn run(args: &PhotometryArgs) -> Result<()> {
             QuantityArg::Luminance => (&photometry.luminance_cd_m2, "cd/m²"),
             QuantityArg::Illuminance => (&photometry.illuminance_lux, "lux"),
         };
-        let img = render_scalar(
+        let emitting = s.scene.emitting_faces();
+        let img = render_scalar_samples(
             s.scene.geometry(),
             &s.mesh,
             &s.mesh.vertex_values(values),
+            &emitting,
             camera,
             settings,
         );
         let colours = match range {
             Some(r) => r,
-            None => {
-                let seen: Vec<f64> = img
-                    .values
-                    .iter()
-                    .zip(&img.coverage)
-                    .filter(|(_, c)| **c > 0.0)
-                    .map(|(v, _)| *v)
-                    .collect();
-                ColourScale::from_data(&seen, scale)
-                    .context("--false-colour: no colour range from the view; give --range")?
-            }
+            None => ColourScale::for_view(&img, scale)
+                .context("--false-colour: no colour range from the view; give --range")?,
         };
         let fc = false_colour(
             &img,

@@ -12,16 +12,34 @@
 //! ramp (interpolated in sRGB bytes) through five control colours at t = 0, ¼, ½, ¾, 1:
 //! blue (0, 0, 255), cyan (0, 255, 255), green (0, 255, 0), yellow (255, 255, 0),
 //! red (255, 0, 0) — the customary lighting-design order, low to high, with lightness
-//! rising from blue to yellow. Pixels partly covered by a surface are blended with the
-//! black background by their coverage; no ramp colour is black.
+//! rising from blue to yellow.
 //!
-//! # Default range ([`ColourScale::from_data`])
+//! # Pixels
 //!
-//! Linear: the smallest to the largest value. Log: the 1st to the 99th percentile of the
-//! values above 0 (a light source or a dark corner does not squeeze the rest into one
-//! colour).
+//! Every sample of a pixel is mapped to its colour on its own (the background to black),
+//! and the pixel is the mean of those colours, in sRGB bytes. So a pixel on the edge of
+//! a light is a mix of the light's colour and the wall's, and one half covered by a
+//! surface is its colour at half strength; averaging the values first would give a rim
+//! of colours for values that exist nowhere in the scene. No ramp colour is black.
+//!
+//! # Default range ([`ColourScale::for_view`])
+//!
+//! Made from the samples that see a surface which emits nothing: an emitter's luminance
+//! is orders of magnitude above everything it lights, and a range that included it
+//! would put the whole room at the blue end. Emitters are still drawn by their values,
+//! so a light brighter than the range shows as the top colour (red). Linear: the
+//! smallest to the largest value. Log: the 1st to the 99th percentile of the values
+//! above 0 (a dark corner does not squeeze the rest into one colour either).
+//!
+//! # Ticks ([`ColourScale::ticks`])
+//!
+//! Linear: multiples of 1, 2 or 5 × 10^k, 4 to 10 of them. Log: the powers of ten when
+//! the range spans three decades or more; over less than three decades a legend of
+//! powers of ten alone would have one or two ticks, so 2 × 10^k and 5 × 10^k are added
+//! (1, 2, 5, 10, 20, 50...: still evenly spread on the log scale, about a third of a
+//! decade apart). A range with fewer than two of these inside gets its own ends.
 
-use super::ScalarImage;
+use super::{Sample, ScalarSamples};
 use crate::error::{Error, ErrorKind, Result};
 
 /// How values map to the colour ramp.
@@ -140,6 +158,23 @@ impl ColourScale {
         ColourScale::new(lo, hi, scale)
     }
 
+    /// The default range of a view (see the module docs): [`ColourScale::from_data`] of
+    /// the values its samples see on surfaces that emit nothing, or of every value seen
+    /// when the view shows nothing but emitters.
+    ///
+    /// Errors ([`ErrorKind::InvalidConfig`]): as [`ColourScale::from_data`] (the view
+    /// sees no surface, or on a log scale nothing above 0).
+    pub fn for_view(view: &ScalarSamples, scale: Scale) -> Result<ColourScale> {
+        let surfaces = view.surface_values();
+        match ColourScale::from_data(&surfaces, scale) {
+            Ok(s) => Ok(s),
+            Err(_) => {
+                let all: Vec<f64> = view.data.iter().filter_map(|s| s.value()).collect();
+                ColourScale::from_data(&all, scale)
+            }
+        }
+    }
+
     /// The position of a value on the ramp, clamped to [0, 1] (values ≤ 0 are 0 on a log
     /// scale).
     pub fn position(&self, v: f64) -> f64 {
@@ -162,10 +197,11 @@ impl ColourScale {
         ramp(self.position(v))
     }
 
-    /// Tick values for the legend, ascending, inside the range: multiples of 1, 2 or 5 ×
-    /// 10^k, 4 to 10 of them, on a linear scale; on a log scale the powers of ten,
-    /// with 2 and 5 × 10^k added when the range spans fewer than three decades. The
-    /// range's own ends are added when fewer than two ticks fall inside.
+    /// Tick values for the legend, ascending, inside the range (the rule is in the module
+    /// docs): multiples of 1, 2 or 5 × 10^k, 4 to 10 of them, on a linear scale; on a log
+    /// scale the powers of ten, with 2 and 5 × 10^k added when the range spans fewer
+    /// than three decades (max/min < 1000). The range's own ends replace them when
+    /// fewer than two fall inside.
     pub fn ticks(&self) -> Vec<f64> {
         let (lo, hi) = (self.min, self.max);
         let inside = |v: f64| v >= lo * (1.0 - 1e-12) - 1e-300 && v <= hi * (1.0 + 1e-12) + 1e-300;
@@ -370,28 +406,32 @@ pub struct Legend {
     pub unit: String,
 }
 
-/// Colour a scalar image by `scale` and put the legend to its right: the view keeps its
+/// Colour a view sample by sample by `scale` (each pixel the mean of its samples'
+/// colours, see the module docs) and put the legend to its right: the view keeps its
 /// size, and a panel of the same height is added, holding the colour bar (blue at the
 /// bottom), a tick mark and label per [`ColourScale::ticks`], and the unit on top.
 /// Text is drawn at an integer scale of the 5 × 7 font, 1 up to 256 rows and one more per
 /// 256 rows.
 ///
-/// Errors ([`ErrorKind::Mismatch`]): the image's values or coverage are not one per pixel.
+/// Errors ([`ErrorKind::Mismatch`]): the view does not hold `samples²` samples per pixel,
+/// or has no samples per pixel.
 pub fn false_colour(
-    image: &ScalarImage,
+    image: &ScalarSamples,
     scale: &ColourScale,
     legend: &Legend,
 ) -> Result<Rgb8Image> {
-    let n = image.width.checked_mul(image.height);
-    if n != Some(image.values.len()) || n != Some(image.coverage.len()) {
+    let per = image.samples.checked_mul(image.samples).filter(|&n| n > 0);
+    let n = per.and_then(|per| image.width.checked_mul(image.height)?.checked_mul(per));
+    if n != Some(image.data.len()) {
         return Err(Error::new(
             ErrorKind::Mismatch,
             format!(
-                "a {}×{} scalar image holds {} values and {} coverages",
+                "a {}×{} view at {}×{} samples per pixel holds {} samples",
                 image.width,
                 image.height,
-                image.values.len(),
-                image.coverage.len()
+                image.samples,
+                image.samples,
+                image.data.len()
             ),
         ));
     }
@@ -411,15 +451,23 @@ pub fn false_colour(
     let mut out = Rgb8Image::new(w + panel_w as usize, h, BACKGROUND);
     for y in 0..h {
         for x in 0..w {
-            let k = y * w + x;
-            let cov = image.coverage[k].clamp(0.0, 1.0);
-            if cov > 0.0 {
-                let c = scale.colour(image.values[k]);
-                let mix = |ch: usize| {
-                    (c[ch] as f64 * cov + BACKGROUND[ch] as f64 * (1.0 - cov)).round() as u8
+            let px = image.pixel(x, y);
+            let mut sum = [0u32; 3];
+            for s in px {
+                let c = match s {
+                    Sample::Background => BACKGROUND,
+                    Sample::Surface(v) | Sample::Emitter(v) => scale.colour(*v),
                 };
-                out.set(x as i64, y as i64, [mix(0), mix(1), mix(2)]);
+                for ch in 0..3 {
+                    sum[ch] += c[ch] as u32;
+                }
             }
+            let n = px.len() as f64;
+            out.set(
+                x as i64,
+                y as i64,
+                sum.map(|t| (t as f64 / n).round() as u8),
+            );
         }
     }
     // The bar: from below the title to a margin above the bottom.
@@ -562,30 +610,36 @@ mod tests {
         }
     }
 
+    /// A view of `w × h` pixels at 2 × 2 samples, each sample given by `f(x, y, j)`.
+    fn view(w: usize, h: usize, f: impl Fn(usize, usize, usize) -> Sample) -> ScalarSamples {
+        let mut data = Vec::new();
+        for y in 0..h {
+            for x in 0..w {
+                data.extend((0..4).map(|j| f(x, y, j)));
+            }
+        }
+        ScalarSamples {
+            width: w,
+            height: h,
+            samples: 2,
+            data,
+        }
+    }
+
+    /// A gradient's pixels take their values' colours, the uncovered ones the
+    /// background, a half-covered one half its colour; the legend's bar runs blue to red
+    /// with labels and a title, and bad input is an error.
     #[test]
     fn a_gradient_with_its_legend() {
         // 100 × 60, values 0..99 along x; the left quarter uncovered, one column half.
         let (w, h) = (100, 60);
-        let mut values = Vec::new();
-        let mut coverage = Vec::new();
-        for _ in 0..h {
-            for x in 0..w {
-                values.push(x as f64);
-                coverage.push(if x < 25 {
-                    0.0
-                } else if x == 30 {
-                    0.5
-                } else {
-                    1.0
-                });
+        let img = view(w, h, |x, _, j| {
+            if x < 25 || (x == 30 && j < 2) {
+                Sample::Background
+            } else {
+                Sample::Surface(x as f64)
             }
-        }
-        let img = ScalarImage {
-            width: w,
-            height: h,
-            values,
-            coverage,
-        };
+        });
         let sc = ColourScale::new(0.0, 99.0, Scale::Linear).unwrap();
         let out = false_colour(&img, &sc, &Legend { unit: "lux".into() }).unwrap();
         assert_eq!(out.height, h);
@@ -617,19 +671,126 @@ mod tests {
         // The view's part has no ink.
         assert!(!ink(0, w, 0, h));
         // A tiny image still gets its panel; inconsistent data is an error, not a panic.
-        let tiny = ScalarImage {
-            width: 1,
-            height: 1,
-            values: vec![1.0],
-            coverage: vec![1.0],
-        };
+        let tiny = view(1, 1, |_, _, _| Sample::Surface(1.0));
         let legend = Legend { unit: "lux".into() };
         assert_eq!(false_colour(&tiny, &sc, &legend).unwrap().height, 1);
-        let bad = ScalarImage {
-            coverage: vec![],
-            ..tiny
+        let bad = ScalarSamples {
+            data: vec![],
+            ..tiny.clone()
         };
         let e = false_colour(&bad, &sc, &legend).unwrap_err();
         assert_eq!(e.kind, ErrorKind::Mismatch);
+        let zero = ScalarSamples {
+            samples: 0,
+            data: vec![],
+            ..tiny
+        };
+        assert_eq!(
+            false_colour(&zero, &sc, &legend).unwrap_err().kind,
+            ErrorKind::Mismatch
+        );
+    }
+
+    /// Regression (the rim round lights): a pixel half on a light and half on a wall is
+    /// the mean of the two colours, not the colour of the mean value, which in a range
+    /// of 0..40 with the wall at 10 and the light at 30 would be a green found nowhere.
+    #[test]
+    fn edge_pixels_mix_the_colours_of_their_samples() {
+        let img = view(1, 1, |_, _, j| {
+            if j % 2 == 0 {
+                Sample::Surface(10.0)
+            } else {
+                Sample::Emitter(30.0)
+            }
+        });
+        let sc = ColourScale::new(0.0, 40.0, Scale::Linear).unwrap();
+        let out = false_colour(&img, &sc, &Legend { unit: "lux".into() }).unwrap();
+        let (a, b) = (sc.colour(10.0), sc.colour(30.0));
+        let mix: [u8; 3] =
+            std::array::from_fn(|c| ((a[c] as f64 + b[c] as f64) / 2.0).round() as u8);
+        assert_eq!(out.get(0, 0), mix);
+        assert_ne!(out.get(0, 0), sc.colour(20.0));
+        assert_eq!(sc.colour(20.0), [0, 255, 0]);
+        assert_ne!(
+            out.get(0, 0)[0],
+            0,
+            "a mix of cyan and yellow has red in it"
+        );
+    }
+
+    /// Regression (the Cornell view all blue but the light): the default range leaves
+    /// the emitters' samples out, and the light, brighter than the range, is drawn in
+    /// the top colour; a view of nothing but an emitter still gets a range.
+    #[test]
+    fn the_default_range_leaves_emitters_out() {
+        let img = view(10, 1, |x, _, _| {
+            if x == 9 {
+                Sample::Emitter(5000.0)
+            } else {
+                Sample::Surface(1.0 + x as f64)
+            }
+        });
+        let sc = ColourScale::for_view(&img, Scale::Linear).unwrap();
+        assert_eq!((sc.min, sc.max), (1.0, 9.0));
+        let out = false_colour(
+            &img,
+            &sc,
+            &Legend {
+                unit: "cd/m²".into(),
+            },
+        )
+        .unwrap();
+        assert_eq!(out.get(9, 0), RAMP[4]);
+        assert_eq!(out.get(4, 0), sc.colour(5.0));
+        assert_eq!(
+            out.get(4, 0),
+            [0, 255, 0],
+            "the middle of the walls is mid-scale"
+        );
+        let log = ColourScale::for_view(&img, Scale::Log).unwrap();
+        assert!(log.max <= 9.0, "{log:?}");
+        let lamp = view(2, 2, |x, _, _| Sample::Emitter(100.0 + x as f64));
+        let sc = ColourScale::for_view(&lamp, Scale::Linear).unwrap();
+        assert_eq!((sc.min, sc.max), (100.0, 101.0));
+        let empty = view(2, 2, |_, _, _| Sample::Background);
+        assert!(ColourScale::for_view(&empty, Scale::Linear).is_err());
+    }
+
+    /// The log ticks are what the docs promise: powers of ten only from three decades
+    /// on, 1, 2 and 5 × 10^k below that; every power of ten inside the range is a tick.
+    #[test]
+    fn log_ticks_follow_the_documented_rule() {
+        let mut lo = 1e-3;
+        while lo < 1e5 {
+            for decades in [0.4, 0.9, 1.5, 2.0, 2.9, 3.0, 3.5, 5.0, 7.0] {
+                let hi = lo * 10f64.powf(decades);
+                let sc = ColourScale::new(lo, hi, Scale::Log).unwrap();
+                let t = sc.ticks();
+                let mantissas: &[f64] = if hi / lo < 1e3 {
+                    &[1.0, 2.0, 5.0]
+                } else {
+                    &[1.0]
+                };
+                let nice = t.iter().all(|&v| {
+                    let m = v / 10f64.powi(v.log10().floor() as i32);
+                    mantissas.iter().any(|&n| (m - n).abs() < 1e-9)
+                });
+                let ends = t == [lo, hi];
+                assert!(nice || ends, "{lo}..{hi}: {t:?}");
+                if !ends {
+                    assert!(t.len() >= 2 && t.windows(2).all(|w| w[0] < w[1]), "{t:?}");
+                    for d in -5..12 {
+                        let p = 10f64.powi(d);
+                        if p >= lo && p <= hi {
+                            assert!(
+                                t.iter().any(|&v| (v / p - 1.0).abs() < 1e-9),
+                                "{lo}..{hi}: {t:?}"
+                            );
+                        }
+                    }
+                }
+            }
+            lo *= 3.7;
+        }
     }
 }

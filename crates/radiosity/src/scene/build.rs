@@ -752,6 +752,15 @@ impl Scene {
     pub fn face_emission(&self, f: FaceId) -> Rgb {
         self.materials[self.face_material[f.index()].index()].emission * crate::math::PI
     }
+    /// Per face, whether it emits (its material's emission is not zero): what
+    /// [`crate::render::render_scalar_samples`] and [`crate::render::surface_pixels`]
+    /// take to tell lights from the surfaces they light.
+    pub fn emitting_faces(&self) -> Vec<bool> {
+        self.face_material
+            .iter()
+            .map(|m| !self.materials[m.index()].emission.is_zero())
+            .collect()
+    }
     /// Reflectance of a face, 0..1 per channel.
     pub fn face_reflectance(&self, f: FaceId) -> Rgb {
         self.materials[self.face_material[f.index()].index()].reflectance
