@@ -350,15 +350,14 @@ pub struct RenderArgs {
     /// Supersampling: N×N samples per pixel, box-filtered.
     #[arg(long, value_name = "N", default_value_t = 3)]
     pub samples: usize,
-    /// PNG exposure in EV (stops): radiance × 2^EV, then clamp and sRGB. At 0 EV a
-    /// radiance of 1 W/(m² sr) is white.
-    #[arg(
-        long,
-        value_name = "EV",
-        default_value_t = 0.0,
-        allow_hyphen_values = true
-    )]
-    pub exposure: f64,
+    /// PNG exposure in EV (stops): radiance × 2^EV, then the tone curve and sRGB; at
+    /// 0 EV a radiance of 1 W/(m² sr) is 1. Default: automatic, per image: the
+    /// log-average luminance of the pixels on surfaces that emit nothing goes to 0.18
+    /// (mid grey; Reinhard et al. 2002's key), rounded to 0.1 EV and printed as
+    /// "exposure: auto, +3.2 EV" (give that EV to fix it). EXR and HDR hold the radiance
+    /// unscaled whatever this is.
+    #[arg(long, value_name = "EV", allow_hyphen_values = true)]
+    pub exposure: Option<f64>,
     /// PNG tone curve, applied per channel to radiance × 2^EV: clamp (linear, clipped at
     /// 1), reinhard (x/(1+x), Reinhard et al. 2002: never clips, 1 becomes 0.5) or filmic
     /// (Narkowicz's ACES fit: a soft toe and shoulder, white from x ≈ 7.2).

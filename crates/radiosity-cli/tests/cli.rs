@@ -654,6 +654,152 @@ fn corrected_cornell_box_renders_and_hides_block_bottoms() {
 }
 
 // ---------------------------------------------------------------------------------------
+// Exposure
+// ---------------------------------------------------------------------------------------
+
+/// The small scene with its lamp 10⁴ times dimmer (Ke 0.001): at 0 EV its floor is
+/// black in a PNG.
+fn dim_scene(dir: &TempDir) {
+    dir.write("scene.obj", GOOD_OBJ);
+    dir.write(
+        "scene.mtl",
+        GOOD_MTL.replace("Ke 10 10 10", "Ke 0.001 0.001 0.001"),
+    );
+}
+
+const DIM: &[&str] = &[
+    "render",
+    "scene.obj",
+    "--elements",
+    "100",
+    "--width",
+    "48",
+    "--height",
+    "48",
+    "--samples",
+    "2",
+];
+
+/// The EV of "exposure: auto, +3.2 EV" on stderr.
+fn auto_ev(run: &Run) -> f64 {
+    let line = run
+        .stderr
+        .lines()
+        .find(|l| l.starts_with("exposure: auto, "))
+        .unwrap_or_else(|| panic!("no 'exposure: auto' line:\n{}", run.describe()));
+    line["exposure: auto, ".len()..]
+        .split(' ')
+        .next()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no EV in {line:?}"))
+}
+
+/// The mean sRGB value (0..255, all channels) of the pixels that are not black.
+fn mean_of_lit(img: &Pixels) -> (f64, usize) {
+    let lit: Vec<f64> = img
+        .rgb
+        .iter()
+        .filter(|p| p.iter().any(|&c| c > 0.0))
+        .map(|p| p.iter().map(|&c| c as f64).sum::<f64>() / 3.0)
+        .collect();
+    (lit.iter().sum::<f64>() / lit.len().max(1) as f64, lit.len())
+}
+
+/// Regression (a first render of a room was black): without --exposure a dim scene's
+/// PNG is exposed from its own log-average, so its lit floor is mid grey, not black;
+/// the EV is printed, and a second run gives the same EV and the same bytes.
+#[test]
+fn auto_exposure_makes_a_dim_scene_mid_grey() {
+    let dir = TempDir::new("auto-exposure");
+    dim_scene(&dir);
+    let mut args = DIM.to_vec();
+    args.extend_from_slice(&["-o", "auto.png"]);
+    let run = radiosity(&dir, &args);
+    run.assert_ok().assert_stderr_has("(auto), tone map clamp");
+    let ev = auto_ev(&run);
+    // The lamp (0.2 × 0.2 m, 1 m up, 10⁻³ W/(m² sr)) gives the floor below it about
+    // 4 × 10⁻⁵ W/m², a radiance of 0.7 × that / π ≈ 10⁻⁵ W/(m² sr): about +14 EV.
+    assert!((12.0..17.0).contains(&ev), "{ev} EV");
+    let img = decode_png(&dir.join("auto.png"));
+    let (mean, n) = mean_of_lit(&img);
+    // The default camera sees the floor at a slant: about a sixth of the view.
+    assert!(n > 48 * 48 / 10, "only {n} pixels lit");
+    eprintln!("auto exposure {ev:+} EV: {n} lit pixels, mean sRGB {mean:.1}");
+    assert!(
+        (80.0..180.0).contains(&mean),
+        "mean of the lit pixels {mean}"
+    );
+    // What the old default of 0 EV gave: black.
+    let mut args = DIM.to_vec();
+    args.extend_from_slice(&["-o", "zero.png", "--exposure", "0"]);
+    radiosity(&dir, &args)
+        .assert_ok()
+        .assert_stderr_lacks("exposure: auto")
+        .assert_stderr_has("PNG at +0.0 EV, tone map");
+    let zero = decode_png(&dir.join("zero.png"));
+    // Black: the floor at most 1 of 255, the lamp itself (10⁻³ W/(m² sr)) 3.
+    assert!(
+        zero.rgb.iter().all(|p| p.iter().all(|&c| c <= 4.0)),
+        "0 EV is black"
+    );
+    assert!(mean_of_lit(&zero).0 < 4.0);
+    // Deterministic.
+    let mut args = DIM.to_vec();
+    args.extend_from_slice(&["-o", "again.png"]);
+    let again = radiosity(&dir, &args);
+    again.assert_ok();
+    assert_eq!(auto_ev(&again), ev);
+    assert_eq!(dir.read("again.png"), dir.read("auto.png"));
+}
+
+/// sRGB encoding of a linear value, × 255, rounded (IEC 61966-2-1).
+fn srgb8(x: f64) -> f64 {
+    let x = x.clamp(0.0, 1.0);
+    let e = if x <= 0.0031308 {
+        12.92 * x
+    } else {
+        1.055 * x.powf(1.0 / 2.4) - 0.055
+    };
+    (e * 255.0 + 0.5).floor()
+}
+
+/// A fixed --exposure is applied as given (PNG = sRGB(EXR radiance × 2^EV)), the auto
+/// EV given back as --exposure reproduces the auto image, and the EXR is the unscaled
+/// radiance whatever the exposure.
+#[test]
+fn fixed_exposure_is_unchanged_and_reproduces_the_auto_image() {
+    let dir = TempDir::new("fixed-exposure");
+    dim_scene(&dir);
+    let run_to = |out: &str, extra: &[&str]| {
+        let mut args = DIM.to_vec();
+        args.extend_from_slice(&["-o", out]);
+        args.extend_from_slice(extra);
+        let run = radiosity(&dir, &args);
+        run.assert_ok();
+        run
+    };
+    let ev = auto_ev(&run_to("auto.png", &[]));
+    let ev_s = format!("{ev}");
+    run_to("fixed.png", &["--exposure", &ev_s]).assert_stderr_lacks("exposure: auto");
+    assert_eq!(dir.read("fixed.png"), dir.read("auto.png"));
+    run_to("plain.exr", &[]).assert_stderr_lacks("exposure: auto");
+    run_to("scaled.exr", &["--exposure", "5"]);
+    assert_eq!(dir.read("plain.exr"), dir.read("scaled.exr"));
+    run_to("ten.png", &["--exposure", "10.25"]);
+    let (png, exr) = (
+        decode_png(&dir.join("ten.png")),
+        decode_exr(&dir.join("plain.exr")),
+    );
+    let scale = 2f64.powf(10.25);
+    for (p, e) in png.rgb.iter().zip(&exr.rgb) {
+        for c in 0..3 {
+            let want = srgb8(e[c] as f64 * scale);
+            assert!((p[c] as f64 - want).abs() <= 1.0, "{p:?} vs EXR {e:?}");
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------
 // The README's command
 // ---------------------------------------------------------------------------------------
 

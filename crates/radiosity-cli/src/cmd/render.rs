@@ -6,7 +6,8 @@ use crate::progress::Reporter;
 use anyhow::{bail, Result};
 use radiosity::geometry::Mesh;
 use radiosity::render::raytrace::{GatherSettings, Shading, TraceSettings, Tracer};
-use radiosity::render::{render, RenderSettings};
+use radiosity::render::tonemap::{auto_exposure, AUTO_EXPOSURE_KEY};
+use radiosity::render::{render, surface_pixels, RenderSettings};
 use radiosity::scene::{Camera, Scene};
 use radiosity::solve::{series::NeumannSeries, Solution, Solver, System};
 use radiosity::Rgb;
@@ -18,6 +19,23 @@ use std::time::Instant;
 pub const RENDER_HEMICUBE_RES: usize = 32;
 /// Hemicubes per element axis of a solve for a render with the final gather.
 pub const RENDER_HEMICUBES_PER_AXIS: usize = 1;
+
+/// The exposure a PNG was written at, EV.
+#[derive(Clone, Copy, Debug)]
+enum Exposure {
+    /// Chosen from the image by [`auto_exposure`].
+    Auto(f64),
+    /// Given by --exposure (or 0 for the formats that ignore it).
+    Fixed(f64),
+}
+
+impl Exposure {
+    fn ev(self) -> f64 {
+        match self {
+            Exposure::Auto(ev) | Exposure::Fixed(ev) => ev,
+        }
+    }
+}
 
 fn default_output(args: &RenderArgs) -> PathBuf {
     match &args.scene.scene {
@@ -106,11 +124,8 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     check_output_path(&out)?;
     let format = ImageFormat::from_path(&out)?;
     let settings = RenderSettings::new(args.width, args.height, args.samples)?;
-    if !args.exposure.is_finite() {
-        bail!(
-            "--exposure must be a finite number of EV, got {}",
-            args.exposure
-        );
+    if let Some(ev) = args.exposure.filter(|ev| !ev.is_finite()) {
+        bail!("--exposure must be a finite number of EV, got {ev}");
     }
     let rep = Reporter::new(false);
     if args.final_gather && args.renderer == Renderer::Raster {
@@ -182,15 +197,38 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         None => mesh.vertex_values(&solution.radiosity),
     };
     let mut files = Vec::new();
+    let emitting = scene.emitting_faces();
     for (cam, path) in &views {
         let image = match &tracer {
             Some(tr) => tr.render(cam, &ts),
             None => render(scene.geometry(), &mesh, &verts, cam, &settings),
         };
+        let exposure = match (format, args.exposure) {
+            (_, Some(ev)) => Exposure::Fixed(ev),
+            (ImageFormat::Png, None) => {
+                let mask = surface_pixels(scene.geometry(), &emitting, cam, &settings);
+                let auto = auto_exposure(&image, Some(&mask));
+                if auto.pixels == 0 {
+                    eprintln!(
+                        "exposure: auto found no lit surface to measure in camera '{}'; 0 EV",
+                        cam.name
+                    );
+                } else {
+                    eprintln!(
+                        "exposure: auto, {:+.1} EV (camera '{}': log-average luminance {:.4e} \
+                         W/(m² sr) over {} pixels to {AUTO_EXPOSURE_KEY}; --exposure EV fixes it)",
+                        auto.ev, cam.name, auto.log_average, auto.pixels
+                    );
+                }
+                Exposure::Auto(auto.ev)
+            }
+            (_, None) => Exposure::Fixed(0.0),
+        };
         files.push((
             path.clone(),
-            encode(&image, format, args.exposure, args.tone_map)?,
+            encode(&image, format, exposure.ev(), args.tone_map)?,
             cam.name.clone(),
+            exposure,
         ));
     }
     rep.record("render", t.elapsed());
@@ -204,21 +242,22 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             camera,
             &settings,
         );
+        // The bounces share the full image's exposure, so that they compare.
         bounce_files.push((
             bounce_path(&out, k),
-            encode(&img, format, args.exposure, args.tone_map)?,
+            encode(&img, format, files[0].3.ev(), args.tone_map)?,
         ));
     }
     // All or nothing: every image staged, then all renamed into place.
     let mut staged = Outputs::new();
-    for (path, bytes, _) in &files {
+    for (path, bytes, _, _) in &files {
         staged.bytes(path, bytes)?;
     }
     for (p, b) in &bounce_files {
         staged.bytes(p, b)?;
     }
     staged.commit()?;
-    for (path, _, name) in &files {
+    for (path, _, name, exposure) in &files {
         eprintln!(
             "wrote {} ({}×{}, {}×{} samples per pixel, {}, {}, camera '{}')",
             path.display(),
@@ -232,9 +271,15 @@ pub fn run(args: &RenderArgs) -> Result<()> {
                 Renderer::Raster => "rasterized",
             },
             match format {
-                ImageFormat::Png => {
-                    format!("PNG at {:+} EV, tone map {}", args.exposure, args.tone_map)
-                }
+                ImageFormat::Png => format!(
+                    "PNG at {:+.1} EV{}, tone map {}",
+                    exposure.ev(),
+                    match exposure {
+                        Exposure::Auto(_) => " (auto)",
+                        Exposure::Fixed(_) => "",
+                    },
+                    args.tone_map
+                ),
                 ImageFormat::Exr => "EXR, linear radiance in W/(m² sr)".to_string(),
                 ImageFormat::Hdr => "Radiance HDR, linear radiance in W/(m² sr)".to_string(),
             },

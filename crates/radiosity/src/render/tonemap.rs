@@ -4,6 +4,18 @@
 //! exposure, `x = L × 2^EV` (dimensionless; at 0 EV a radiance of 1 W/(m² sr) gives
 //! x = 1), a [`ToneMap`] curve maps `x ≥ 0` into [0, 1] (linear display value), and
 //! [`srgb_encode`] applies the sRGB transfer function.
+//!
+//! # Automatic exposure
+//!
+//! [`auto_exposure`] picks the EV from the image itself, after Reinhard et al. 2002
+//! (their eq. 1–2): the log-average luminance `L̄ = exp(mean ln(δ + Y))` over the
+//! pixels that see a surface which emits nothing (lights, their edges and the
+//! background are left out), Y the Rec. 709 luminance of the radiance and
+//! `δ = 1e-4 × the largest Y` (so that a black pixel does not make it −∞, and scaling
+//! every radiance by k scales L̄ by k); then `2^EV = key / L̄` with the key 0.18, so that
+//! a pixel at L̄ is exposed to x = 0.18 (mid grey, 118 of 255 in sRGB through
+//! [`ToneMap::Clamp`]). The EV is rounded to a tenth, so that the printed value given
+//! back as a fixed exposure reproduces the image.
 
 use super::Image;
 use crate::error::{Error, ErrorKind, Result};
@@ -118,6 +130,57 @@ impl FromStr for ToneMap {
                     ),
                 )
             })
+    }
+}
+
+/// The key of [`auto_exposure`]: the exposed value of a pixel at the log-average
+/// luminance (Reinhard et al.'s "normal" key, 0.18).
+pub const AUTO_EXPOSURE_KEY: f64 = 0.18;
+
+/// An exposure chosen by [`auto_exposure`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AutoExposure {
+    /// The exposure in EV (stops), rounded to 0.1; 0 when no pixel was measured.
+    pub ev: f64,
+    /// The log-average luminance it was made from, W/(m² sr) (Rec. 709 Y of the
+    /// radiance); 0 when no pixel was measured.
+    pub log_average: f64,
+    /// How many pixels were measured (0: nothing lit to measure, and `ev` is 0).
+    pub pixels: usize,
+}
+
+/// The exposure that puts the log-average luminance of the `measured` pixels at
+/// [`AUTO_EXPOSURE_KEY`] (see the module docs). `measured` holds one flag per pixel
+/// (e.g. [`super::surface_pixels`]); `None` measures every pixel. Pixels that are not
+/// finite are left out. When no measured pixel has a luminance above 0 the result is
+/// 0 EV with `pixels` 0, so that a black image stays black rather than being scaled by
+/// an arbitrary factor.
+pub fn auto_exposure(image: &Image, measured: Option<&[bool]>) -> AutoExposure {
+    let lum: Vec<f64> = image
+        .pixels
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| measured.is_none_or(|m| m.get(*k).copied().unwrap_or(false)))
+        .map(|(_, p)| p.luminance().max(0.0))
+        .filter(|y| y.is_finite())
+        .collect();
+    let top = lum.iter().copied().fold(0.0, f64::max);
+    if lum.is_empty() || !(top > 0.0) {
+        return AutoExposure {
+            ev: 0.0,
+            log_average: 0.0,
+            pixels: 0,
+        };
+    }
+    let delta = 1e-4 * top;
+    let mean_ln = lum.iter().map(|&y| (delta + y).ln()).sum::<f64>() / lum.len() as f64;
+    let log_average = mean_ln.exp();
+    let ev = ((AUTO_EXPOSURE_KEY / log_average).log2() * 10.0).round() / 10.0;
+    AutoExposure {
+        // Rounding can give −0.0; print it as +0.
+        ev: if ev == 0.0 { 0.0 } else { ev },
+        log_average,
+        pixels: lum.len(),
     }
 }
 
@@ -246,6 +309,62 @@ mod tests {
         let r = to_srgb8_with(&img, 0.0, ToneMap::Reinhard);
         assert_eq!(r[3 * 6], srgb8(0.5)); // x = 1 → 0.5
         assert_ne!(r, to_srgb8(&img, 0.0));
+    }
+
+    fn grey(values: &[f64]) -> Image {
+        Image {
+            width: values.len(),
+            height: 1,
+            pixels: values.iter().map(|&v| Rgb::new(v, v, v)).collect(),
+        }
+    }
+
+    /// A uniform image of luminance 0.045 needs +2 EV to reach the key 0.18, and the EV
+    /// follows a scaling of the radiance exactly (−3 EV for 8 times brighter).
+    #[test]
+    fn auto_exposure_puts_the_log_average_at_the_key() {
+        let a = auto_exposure(&grey(&[0.045; 16]), None);
+        assert_eq!(a.pixels, 16);
+        assert!(
+            (a.log_average - 0.045 * (1.0 + 1e-4)).abs() < 1e-12,
+            "{a:?}"
+        );
+        assert_eq!(a.ev, 2.0);
+        // A geometric spread: the log-average is the geometric mean (δ aside).
+        let b = auto_exposure(&grey(&[0.01, 0.1, 1.0]), None);
+        assert!((b.log_average / 0.1 - 1.0).abs() < 5e-3, "{b:?}");
+        assert_eq!(b.ev, (1.8f64.log2() * 10.0).round() / 10.0);
+        let values: Vec<f64> = (1..=50).map(|k| 0.003 * k as f64).collect();
+        let base = auto_exposure(&grey(&values), None);
+        let bright: Vec<f64> = values.iter().map(|v| v * 8.0).collect();
+        let b8 = auto_exposure(&grey(&bright), None);
+        assert!((b8.log_average / base.log_average - 8.0).abs() < 1e-9);
+        assert!((b8.ev - (base.ev - 3.0)).abs() < 1e-9, "{b8:?} vs {base:?}");
+        // Rounded to a tenth of a stop.
+        assert_eq!((base.ev * 10.0).round(), base.ev * 10.0);
+    }
+
+    /// Pixels not flagged (a light, the background) do not move the exposure; with
+    /// nothing lit to measure the exposure is 0 EV, not a division by zero.
+    #[test]
+    fn auto_exposure_measures_only_the_flagged_pixels() {
+        let img = grey(&[0.045, 0.045, 500.0, 0.0]);
+        let mask = [true, true, false, false];
+        let a = auto_exposure(&img, Some(&mask));
+        assert_eq!((a.ev, a.pixels), (2.0, 2));
+        // Measuring the light too drags the exposure far down.
+        assert!(auto_exposure(&img, None).ev < a.ev - 2.0);
+        for dark in [grey(&[0.0; 4]), grey(&[f64::NAN, 0.0, 0.0, 0.0])] {
+            let z = auto_exposure(&dark, None);
+            assert_eq!((z.ev, z.pixels, z.log_average), (0.0, 0, 0.0));
+        }
+        let none = auto_exposure(&img, Some(&[false; 4]));
+        assert_eq!((none.ev, none.pixels), (0.0, 0));
+        // Exposed at the chosen EV, a uniform image is mid grey (118 of 255).
+        let g = grey(&[0.045; 4]);
+        let ev = auto_exposure(&g, None).ev;
+        assert_eq!(to_srgb8(&g, ev)[0], srgb8(0.18));
+        assert_eq!(to_srgb8(&g, ev)[0], 118);
     }
 
     #[test]
