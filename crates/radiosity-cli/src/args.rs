@@ -24,7 +24,8 @@ pub enum Command {
     Export(ExportArgs),
     /// Solve a scene and write the per-element solution (CSV) and a summary (JSON).
     Solve(SolveArgs),
-    /// Benchmarks: the scaling table and BVH ray throughput.
+    /// Benchmarks: the scaling table (a quick one by default, --full for the long one)
+    /// and BVH ray throughput.
     Bench(BenchArgs),
     /// Print what a scene file loads as: objects, polygon and triangle counts, materials,
     /// emitters with power in W and lm, bounding box (m), cameras, and every warning.
@@ -465,9 +466,16 @@ pub struct BenchArgs {
     /// What to measure.
     #[arg(value_enum, default_value_t = BenchKind::Pipeline)]
     pub kind: BenchKind,
-    /// Element counts for the scaling table (comma-separated).
-    #[arg(long, value_delimiter = ',', default_values_t = vec![1000usize, 4000, 16000])]
-    pub sizes: Vec<usize>,
+    /// Element counts for the scaling table (comma-separated). Default: 1000,4000 (the
+    /// quick table, about 20 s on 2 cores in a release build); with --full
+    /// 1000,4000,16000.
+    #[arg(long, value_delimiter = ',', value_name = "N,N,...")]
+    pub sizes: Option<Vec<usize>>,
+    /// The long table: sizes up to 16 000 and ray casting up to 16 000 elements (its n²
+    /// pairs take about 7 minutes there on 2 cores); --sizes and --raycast-max still
+    /// override it.
+    #[arg(long)]
+    pub full: bool,
     /// Form factor methods to include.
     #[arg(long, value_enum, value_delimiter = ',', default_values_t = vec![FormFactorArg::Hemicube, FormFactorArg::Raycast])]
     pub methods: Vec<FormFactorArg>,
@@ -477,9 +485,10 @@ pub struct BenchArgs {
     /// Tolerance for the benchmark solves (fraction of emitted power).
     #[arg(long, default_value_t = 1e-4)]
     pub tolerance: f64,
-    /// Largest element count ray casting is run at (its cost grows as n²).
-    #[arg(long, default_value_t = 16000)]
-    pub raycast_max: usize,
+    /// Largest element count ray casting is run at (its cost grows as n²). Default:
+    /// 1000; with --full 16000.
+    #[arg(long, value_name = "N")]
+    pub raycast_max: Option<usize>,
     /// Rendered image size for the pipeline row (pixels a side; 0 = no render).
     #[arg(long, default_value_t = 512)]
     pub render: usize,

@@ -799,6 +799,44 @@ fn fixed_exposure_is_unchanged_and_reproduces_the_auto_image() {
     }
 }
 
+/// Plain `radiosity bench` is the quick table: ray casting stops at 1 000 elements
+/// (above, a row says it was skipped and why), while --raycast-max still overrides it.
+#[test]
+fn plain_bench_is_the_quick_table() {
+    let dir = TempDir::new("bench-quick");
+    let run = ok(&dir, &["bench", "--sizes", "1200", "--methods", "raycast"]);
+    assert!(run.stdout.contains("the quick table"), "{}", run.describe());
+    assert!(
+        run.stdout
+            .contains("| 1200 | raycast | – | – | skipped: above --raycast-max 1000"),
+        "{}",
+        run.describe()
+    );
+    let run = ok(
+        &dir,
+        &[
+            "bench",
+            "--sizes",
+            "150",
+            "--methods",
+            "raycast",
+            "--solvers",
+            "jacobi",
+            "--raycast-max",
+            "200",
+            "--render",
+            "16",
+        ],
+    );
+    let rows: Vec<&str> = run
+        .stdout
+        .lines()
+        .filter(|l| l.contains("| raycast | jacobi |"))
+        .collect();
+    assert_eq!(rows.len(), 1, "{}", run.describe());
+    assert!(!rows[0].contains("skipped"), "{}", rows[0]);
+}
+
 // ---------------------------------------------------------------------------------------
 // The README's command
 // ---------------------------------------------------------------------------------------
@@ -1231,6 +1269,10 @@ fn help_texts() {
     assert!(solve.contains("--csv") && solve.contains("--json") && solve.contains("--save"));
     let bench = help(&["bench", "--help"]);
     assert!(bench.contains("--sizes"), "{bench}");
+    assert!(
+        bench.contains("--full") && bench.contains("16 000"),
+        "{bench}"
+    );
     let top = help(&["--help"]);
     for sub in ["render", "solve", "bench"] {
         assert!(top.contains(sub), "{top}");

@@ -24,21 +24,53 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     }
 }
 
+/// The sizes of the quick table and of the --full one.
+pub const QUICK_SIZES: [usize; 2] = [1000, 4000];
+pub const FULL_SIZES: [usize; 3] = [1000, 4000, 16000];
+/// The largest ray-cast size of the quick table and of the --full one.
+pub const QUICK_RAYCAST_MAX: usize = 1000;
+pub const FULL_RAYCAST_MAX: usize = 16000;
+
+/// The sizes and ray-casting limit a run uses: the flags if given, else the quick or
+/// (--full) the long table's.
+fn table_sizes(args: &BenchArgs) -> (Vec<usize>, usize) {
+    let sizes = args.sizes.clone().unwrap_or_else(|| {
+        if args.full {
+            FULL_SIZES.to_vec()
+        } else {
+            QUICK_SIZES.to_vec()
+        }
+    });
+    let raycast_max = args.raycast_max.unwrap_or(if args.full {
+        FULL_RAYCAST_MAX
+    } else {
+        QUICK_RAYCAST_MAX
+    });
+    (sizes, raycast_max)
+}
+
 fn pipeline_table(args: &BenchArgs) -> Result<()> {
     let scene = radiosity::scene::cornell_box();
+    let (sizes, raycast_max) = table_sizes(args);
     let budget = crate::config::memory_budget_bytes(args.memory_budget)?;
     println!(
-        "Cornell box, {} threads, memory budget {}, tolerance {:.0e}",
+        "Cornell box, {} threads, memory budget {}, tolerance {:.0e}, {} table{}",
         rayon::current_num_threads(),
         human_bytes(budget),
-        args.tolerance
+        args.tolerance,
+        if args.full { "the full" } else { "the quick" },
+        if args.full {
+            ""
+        } else {
+            " (--full: up to 16 000 elements, about 7 minutes more)"
+        }
     );
     println!(
         "| elements | form factors | solver | F stored | mesh+bvh s | form factors s | solve s | steps | row sums s | render {0}² s | total s | peak heap | balance error |",
         args.render
     );
     println!("|---:|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
-    for &n in &args.sizes {
+    for &n in &sizes {
         for &m in &args.methods {
             let method = match m {
                 crate::args::FormFactorArg::Hemicube => Config::default().form_factors,
@@ -48,8 +80,8 @@ fn pipeline_table(args: &BenchArgs) -> Result<()> {
                     near_field: radiosity::formfactor::nearfield::DEFAULT_K,
                 },
             };
-            if matches!(method, Method::RayCast { .. }) && n > args.raycast_max {
-                println!("| {n} | raycast | – | – | skipped: above --raycast-max {} (n² pairs) | | | | | | | | |", args.raycast_max);
+            if matches!(method, Method::RayCast { .. }) && n > raycast_max {
+                println!("| {n} | raycast | – | – | skipped: above --raycast-max {raycast_max} (n² pairs) | | | | | | | | |");
                 continue;
             }
             for &s in &args.solvers {
