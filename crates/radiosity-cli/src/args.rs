@@ -467,21 +467,21 @@ pub struct BenchArgs {
     #[arg(value_enum, default_value_t = BenchKind::Pipeline)]
     pub kind: BenchKind,
     /// Element counts for the scaling table (comma-separated). Default: 1000,4000 (the
-    /// quick table, about 20 s on 2 cores in a release build); with --full
-    /// 1000,4000,16000.
+    /// quick table: hemicube at both, ray casting at 1000, Jacobi; under a minute on
+    /// 2 cores in a release build); with --full 1000,4000,16000.
     #[arg(long, value_delimiter = ',', value_name = "N,N,...")]
     pub sizes: Option<Vec<usize>>,
-    /// The long table: sizes up to 16 000 and ray casting up to 16 000 elements (its n²
-    /// pairs take about 7 minutes there on 2 cores); --sizes and --raycast-max still
-    /// override it.
+    /// The long table: sizes up to 16 000, ray casting up to 16 000 elements (its n²
+    /// pairs take about 7 minutes there on 2 cores) and the progressive solver too;
+    /// --sizes, --raycast-max and --solvers still override it.
     #[arg(long)]
     pub full: bool,
     /// Form factor methods to include.
     #[arg(long, value_enum, value_delimiter = ',', default_values_t = vec![FormFactorArg::Hemicube, FormFactorArg::Raycast])]
     pub methods: Vec<FormFactorArg>,
-    /// Solvers to include.
-    #[arg(long, value_enum, value_delimiter = ',', default_values_t = vec![SolverArg::Jacobi, SolverArg::Progressive])]
-    pub solvers: Vec<SolverArg>,
+    /// Solvers to include. Default: jacobi; with --full jacobi,progressive.
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub solvers: Option<Vec<SolverArg>>,
     /// Tolerance for the benchmark solves (fraction of emitted power).
     #[arg(long, default_value_t = 1e-4)]
     pub tolerance: f64,

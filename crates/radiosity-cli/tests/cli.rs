@@ -800,10 +800,39 @@ fn fixed_exposure_is_unchanged_and_reproduces_the_auto_image() {
 }
 
 /// Plain `radiosity bench` is the quick table: ray casting stops at 1 000 elements
-/// (above, a row says it was skipped and why), while --raycast-max still overrides it.
+/// (above, a row says it was skipped and why) and only Jacobi runs, while
+/// --raycast-max and --solvers still override it and --full adds the progressive solver.
 #[test]
 fn plain_bench_is_the_quick_table() {
     let dir = TempDir::new("bench-quick");
+    let rows_of = |run: &Run, solver: &str| {
+        run.stdout
+            .lines()
+            .filter(|l| l.contains(&format!("| hemicube | {solver} |")))
+            .count()
+    };
+    let small = [
+        "bench",
+        "--sizes",
+        "100",
+        "--methods",
+        "hemicube",
+        "--render",
+        "0",
+    ];
+    let run = ok(&dir, &small);
+    assert_eq!(
+        (rows_of(&run, "jacobi"), rows_of(&run, "progressive")),
+        (1, 0)
+    );
+    let mut full = small.to_vec();
+    full.push("--full");
+    let run = ok(&dir, &full);
+    assert!(run.stdout.contains("the full table"), "{}", run.describe());
+    assert_eq!(
+        (rows_of(&run, "jacobi"), rows_of(&run, "progressive")),
+        (1, 1)
+    );
     let run = ok(&dir, &["bench", "--sizes", "1200", "--methods", "raycast"]);
     assert!(run.stdout.contains("the quick table"), "{}", run.describe());
     assert!(

@@ -4,7 +4,7 @@
 //! Timings are wall-clock on whatever machine runs it; compare ratios and trends, not
 //! absolute numbers from a shared machine.
 
-use crate::args::{BenchArgs, BenchKind};
+use crate::args::{BenchArgs, BenchKind, SolverArg};
 use crate::progress::{human_bytes, Reporter};
 use anyhow::Result;
 use radiosity::accel::{Bvh, Ray};
@@ -31,9 +31,13 @@ pub const FULL_SIZES: [usize; 3] = [1000, 4000, 16000];
 pub const QUICK_RAYCAST_MAX: usize = 1000;
 pub const FULL_RAYCAST_MAX: usize = 16000;
 
-/// The sizes and ray-casting limit a run uses: the flags if given, else the quick or
-/// (--full) the long table's.
-fn table_sizes(args: &BenchArgs) -> (Vec<usize>, usize) {
+/// The solvers of the quick table and of the --full one.
+pub const QUICK_SOLVERS: [SolverArg; 1] = [SolverArg::Jacobi];
+pub const FULL_SOLVERS: [SolverArg; 2] = [SolverArg::Jacobi, SolverArg::Progressive];
+
+/// The sizes, ray-casting limit and solvers a run uses: the flags if given, else the
+/// quick or (--full) the long table's.
+fn table_sizes(args: &BenchArgs) -> (Vec<usize>, usize, Vec<SolverArg>) {
     let sizes = args.sizes.clone().unwrap_or_else(|| {
         if args.full {
             FULL_SIZES.to_vec()
@@ -46,12 +50,19 @@ fn table_sizes(args: &BenchArgs) -> (Vec<usize>, usize) {
     } else {
         QUICK_RAYCAST_MAX
     });
-    (sizes, raycast_max)
+    let solvers = args.solvers.clone().unwrap_or_else(|| {
+        if args.full {
+            FULL_SOLVERS.to_vec()
+        } else {
+            QUICK_SOLVERS.to_vec()
+        }
+    });
+    (sizes, raycast_max, solvers)
 }
 
 fn pipeline_table(args: &BenchArgs) -> Result<()> {
     let scene = radiosity::scene::cornell_box();
-    let (sizes, raycast_max) = table_sizes(args);
+    let (sizes, raycast_max, solvers) = table_sizes(args);
     let budget = crate::config::memory_budget_bytes(args.memory_budget)?;
     println!(
         "Cornell box, {} threads, memory budget {}, tolerance {:.0e}, {} table{}",
@@ -62,7 +73,7 @@ fn pipeline_table(args: &BenchArgs) -> Result<()> {
         if args.full {
             ""
         } else {
-            " (--full: up to 16 000 elements, about 7 minutes more)"
+            " (--full: up to 16 000 elements, ray casting and the progressive solver too; about 7 minutes)"
         }
     );
     println!(
@@ -84,7 +95,7 @@ fn pipeline_table(args: &BenchArgs) -> Result<()> {
                 println!("| {n} | raycast | – | – | skipped: above --raycast-max {raycast_max} (n² pairs) | | | | | | | | |");
                 continue;
             }
-            for &s in &args.solvers {
+            for &s in &solvers {
                 let solver = crate::config::solver_kind(s);
                 let fits = radiosity::formfactor::FormFactorMatrix::bytes(n) <= budget as u128;
                 if !fits && solver.needs_matrix() {
