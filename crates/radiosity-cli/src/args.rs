@@ -24,7 +24,8 @@ pub enum Command {
     Export(ExportArgs),
     /// Solve a scene and write the per-element solution (CSV) and a summary (JSON).
     Solve(SolveArgs),
-    /// Benchmarks: the scaling table and BVH ray throughput.
+    /// Benchmarks: the scaling table (a quick one by default, --full for the long one)
+    /// and BVH ray throughput.
     Bench(BenchArgs),
     /// Print what a scene file loads as: objects, polygon and triangle counts, materials,
     /// emitters with power in W and lm, bounding box (m), cameras, and every warning.
@@ -379,15 +380,14 @@ pub struct RenderArgs {
     /// Supersampling: N×N samples per pixel, box-filtered.
     #[arg(long, value_name = "N", default_value_t = 3)]
     pub samples: usize,
-    /// PNG exposure in EV (stops): radiance × 2^EV, then clamp and sRGB. At 0 EV a
-    /// radiance of 1 W/(m² sr) is white.
-    #[arg(
-        long,
-        value_name = "EV",
-        default_value_t = 0.0,
-        allow_hyphen_values = true
-    )]
-    pub exposure: f64,
+    /// PNG exposure in EV (stops): radiance × 2^EV, then the tone curve and sRGB; at
+    /// 0 EV a radiance of 1 W/(m² sr) is 1. Default: automatic, per image: the
+    /// log-average luminance of the pixels on surfaces that emit nothing goes to 0.18
+    /// (mid grey; Reinhard et al. 2002's key), rounded to 0.1 EV and printed as
+    /// "exposure: auto, +3.2 EV" (give that EV to fix it). EXR and HDR hold the radiance
+    /// unscaled whatever this is.
+    #[arg(long, value_name = "EV", allow_hyphen_values = true)]
+    pub exposure: Option<f64>,
     /// PNG tone curve, applied per channel to radiance × 2^EV: clamp (linear, clipped at
     /// 1), reinhard (x/(1+x), Reinhard et al. 2002: never clips, 1 becomes 0.5) or filmic
     /// (Narkowicz's ACES fit: a soft toe and shoulder, white from x ≈ 7.2).
@@ -495,21 +495,29 @@ pub struct BenchArgs {
     /// What to measure.
     #[arg(value_enum, default_value_t = BenchKind::Pipeline)]
     pub kind: BenchKind,
-    /// Element counts for the scaling table (comma-separated).
-    #[arg(long, value_delimiter = ',', default_values_t = vec![1000usize, 4000, 16000])]
-    pub sizes: Vec<usize>,
+    /// Element counts for the scaling table (comma-separated). Default: 1000,4000 (the
+    /// quick table: hemicube at both, ray casting at 1000, Jacobi; under a minute on
+    /// 2 cores in a release build); with --full 1000,4000,16000.
+    #[arg(long, value_delimiter = ',', value_name = "N,N,...")]
+    pub sizes: Option<Vec<usize>>,
+    /// The long table: sizes up to 16 000, ray casting up to 16 000 elements (its n²
+    /// pairs take about 7 minutes there on 2 cores) and the progressive solver too;
+    /// --sizes, --raycast-max and --solvers still override it.
+    #[arg(long)]
+    pub full: bool,
     /// Form factor methods to include.
     #[arg(long, value_enum, value_delimiter = ',', default_values_t = vec![FormFactorArg::Hemicube, FormFactorArg::Raycast])]
     pub methods: Vec<FormFactorArg>,
-    /// Solvers to include.
-    #[arg(long, value_enum, value_delimiter = ',', default_values_t = vec![SolverArg::Jacobi, SolverArg::Progressive])]
-    pub solvers: Vec<SolverArg>,
+    /// Solvers to include. Default: jacobi; with --full jacobi,progressive.
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub solvers: Option<Vec<SolverArg>>,
     /// Tolerance for the benchmark solves (fraction of emitted power).
     #[arg(long, default_value_t = 1e-4)]
     pub tolerance: f64,
-    /// Largest element count ray casting is run at (its cost grows as n²).
-    #[arg(long, default_value_t = 16000)]
-    pub raycast_max: usize,
+    /// Largest element count ray casting is run at (its cost grows as n²). Default:
+    /// 1000; with --full 16000.
+    #[arg(long, value_name = "N")]
+    pub raycast_max: Option<usize>,
     /// Rendered image size for the pipeline row (pixels a side; 0 = no render).
     #[arg(long, default_value_t = 512)]
     pub render: usize,

@@ -4,7 +4,7 @@
 //! Timings are wall-clock on whatever machine runs it; compare ratios and trends, not
 //! absolute numbers from a shared machine.
 
-use crate::args::{BenchArgs, BenchKind};
+use crate::args::{BenchArgs, BenchKind, SolverArg};
 use crate::progress::{human_bytes, Reporter};
 use anyhow::Result;
 use radiosity::accel::{Bvh, Ray};
@@ -24,21 +24,64 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     }
 }
 
+/// The sizes of the quick table and of the --full one.
+pub const QUICK_SIZES: [usize; 2] = [1000, 4000];
+pub const FULL_SIZES: [usize; 3] = [1000, 4000, 16000];
+/// The largest ray-cast size of the quick table and of the --full one.
+pub const QUICK_RAYCAST_MAX: usize = 1000;
+pub const FULL_RAYCAST_MAX: usize = 16000;
+
+/// The solvers of the quick table and of the --full one.
+pub const QUICK_SOLVERS: [SolverArg; 1] = [SolverArg::Jacobi];
+pub const FULL_SOLVERS: [SolverArg; 2] = [SolverArg::Jacobi, SolverArg::Progressive];
+
+/// The sizes, ray-casting limit and solvers a run uses: the flags if given, else the
+/// quick or (--full) the long table's.
+fn table_sizes(args: &BenchArgs) -> (Vec<usize>, usize, Vec<SolverArg>) {
+    let sizes = args.sizes.clone().unwrap_or_else(|| {
+        if args.full {
+            FULL_SIZES.to_vec()
+        } else {
+            QUICK_SIZES.to_vec()
+        }
+    });
+    let raycast_max = args.raycast_max.unwrap_or(if args.full {
+        FULL_RAYCAST_MAX
+    } else {
+        QUICK_RAYCAST_MAX
+    });
+    let solvers = args.solvers.clone().unwrap_or_else(|| {
+        if args.full {
+            FULL_SOLVERS.to_vec()
+        } else {
+            QUICK_SOLVERS.to_vec()
+        }
+    });
+    (sizes, raycast_max, solvers)
+}
+
 fn pipeline_table(args: &BenchArgs) -> Result<()> {
     let scene = radiosity::scene::cornell_box();
+    let (sizes, raycast_max, solvers) = table_sizes(args);
     let budget = crate::config::memory_budget_bytes(args.memory_budget)?;
     println!(
-        "Cornell box, {} threads, memory budget {}, tolerance {:.0e}",
+        "Cornell box, {} threads, memory budget {}, tolerance {:.0e}, {} table{}",
         rayon::current_num_threads(),
         human_bytes(budget),
-        args.tolerance
+        args.tolerance,
+        if args.full { "the full" } else { "the quick" },
+        if args.full {
+            ""
+        } else {
+            " (--full: up to 16 000 elements, ray casting and the progressive solver too; about 7 minutes)"
+        }
     );
     println!(
         "| elements | form factors | solver | F stored | mesh+bvh s | form factors s | solve s | steps | row sums s | render {0}² s | total s | peak heap | balance error |",
         args.render
     );
     println!("|---:|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
-    for &n in &args.sizes {
+    for &n in &sizes {
         for &m in &args.methods {
             let method = match m {
                 crate::args::FormFactorArg::Hemicube => Config::default().form_factors,
@@ -48,11 +91,11 @@ fn pipeline_table(args: &BenchArgs) -> Result<()> {
                     near_field: radiosity::formfactor::nearfield::DEFAULT_K,
                 },
             };
-            if matches!(method, Method::RayCast { .. }) && n > args.raycast_max {
-                println!("| {n} | raycast | – | – | skipped: above --raycast-max {} (n² pairs) | | | | | | | | |", args.raycast_max);
+            if matches!(method, Method::RayCast { .. }) && n > raycast_max {
+                println!("| {n} | raycast | – | – | skipped: above --raycast-max {raycast_max} (n² pairs) | | | | | | | | |");
                 continue;
             }
-            for &s in &args.solvers {
+            for &s in &solvers {
                 let solver = crate::config::solver_kind(s);
                 let fits = radiosity::formfactor::FormFactorMatrix::bytes(n) <= budget as u128;
                 if !fits && solver.needs_matrix() {
