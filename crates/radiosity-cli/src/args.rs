@@ -371,12 +371,14 @@ pub struct RenderArgs {
     /// Default: cornell.png for the built-in box, else the scene's name with .png.
     #[arg(short, long, value_name = "FILE")]
     pub output: Option<PathBuf>,
-    /// Image width, pixels.
-    #[arg(long, default_value_t = 512)]
-    pub width: usize,
-    /// Image height, pixels.
-    #[arg(long, default_value_t = 512)]
-    pub height: usize,
+    /// Image width, pixels. Default: the camera's film where the scene file gives one (a
+    /// Mitsuba sensor's hdrfilm; with --height alone, the film's aspect ratio), else 512.
+    #[arg(long, value_name = "PIXELS")]
+    pub width: Option<usize>,
+    /// Image height, pixels. Default: the camera's film where the scene file gives one
+    /// (with --width alone, the film's aspect ratio), else 512.
+    #[arg(long, value_name = "PIXELS")]
+    pub height: Option<usize>,
     /// Supersampling: N×N samples per pixel, box-filtered.
     #[arg(long, value_name = "N", default_value_t = 3)]
     pub samples: usize,

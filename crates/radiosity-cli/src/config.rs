@@ -157,6 +157,8 @@ pub fn camera(scene: &Scene, c: &CameraArgs, metres_per_unit: f64) -> Result<Cam
     let up = c.up.map(Vec3::from_array).unwrap_or(base.up);
     let fov = c.fov.unwrap_or(base.fov_degrees);
     let mut cam = Camera::look_at(eye, target, up, fov)?;
+    // The film (image size) stays the scene camera's, whatever the flags moved.
+    cam.film_px = base.film_px;
     // Name the view actually used: the scene's camera, or what the flags made of it.
     let changed = [
         c.eye.is_some().then_some("--eye"),

@@ -421,7 +421,7 @@ fn furnace_view_factors_and_heat_flow_match_closed_forms() {
             &conditions,
             "-o",
             "faces.csv",
-            "--groups",
+            "--group-csv",
             "groups.csv",
         ],
     );

@@ -170,3 +170,62 @@ fn bad_render_flags_fail_cleanly() {
         &["the scene has no cameras"],
     );
 }
+
+/// Without --width/--height each camera's film decides its image size (a Mitsuba user's
+/// `hdrfilm`); one flag keeps the film's aspect ratio; both flags override it.
+#[test]
+fn the_film_decides_the_image_size() {
+    let dir = TempDir::new("film_size");
+    let film = |w: u32, h: u32| {
+        format!(
+            "<film type=\"hdrfilm\"><integer name=\"width\" value=\"{w}\"/>\
+             <integer name=\"height\" value=\"{h}\"/></film>"
+        )
+    };
+    let xml = TWO_CAMERAS
+        .replacen(
+            "<float name=\"fov\" value=\"60\"/>",
+            &format!("<float name=\"fov\" value=\"60\"/>{}", film(40, 20)),
+            1,
+        )
+        .replacen(
+            "id=\"side view\"><float name=\"fov\" value=\"60\"/>",
+            &format!(
+                "id=\"side view\"><float name=\"fov\" value=\"60\"/>{}",
+                film(12, 18)
+            ),
+            1,
+        );
+    dir.write("box.xml", xml);
+    let size = |path: &str| {
+        let bytes = std::fs::read(dir.join(path)).unwrap();
+        let img = image::load_from_memory_with_format(&bytes, image::ImageFormat::OpenExr).unwrap();
+        (img.width(), img.height())
+    };
+    let base = ["render", "box.xml", "--elements", "100", "--samples", "1"];
+    let run = ok(
+        &dir,
+        &[&base[..], &["--all-cameras", "-o", "a.exr"]].concat(),
+    );
+    assert_eq!(size("a-front.exr"), (40, 20));
+    assert_eq!(size("a-side_view.exr"), (12, 18));
+    run.assert_stderr_has("40×20");
+    ok(
+        &dir,
+        &[
+            &base[..],
+            &["--all-cameras", "--width", "20", "-o", "b.exr"],
+        ]
+        .concat(),
+    );
+    assert_eq!(size("b-front.exr"), (20, 10));
+    assert_eq!(size("b-side_view.exr"), (20, 30));
+    ok(
+        &dir,
+        &[&base[..], &["--height", "5", "-o", "c.exr"]].concat(),
+    );
+    assert_eq!(size("c.exr"), (10, 5));
+    let both = ["--width", "8", "--height", "8", "-o", "d.exr"];
+    ok(&dir, &[&base[..], &both[..]].concat());
+    assert_eq!(size("d.exr"), (8, 8));
+}

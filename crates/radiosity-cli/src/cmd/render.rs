@@ -52,19 +52,45 @@ fn default_output(args: &RenderArgs) -> PathBuf {
 
 /// What a render works from: the scene, its mesh and solution, the views (camera and
 /// output path) and, with --bounces, the per-bounce radiosity terms (W/m²).
-type Loaded = (Scene, Mesh, Solution, Vec<(Camera, PathBuf)>, Vec<Vec<Rgb>>);
+type Loaded = (Scene, Mesh, Solution, Vec<View>, Vec<Vec<Rgb>>);
+
+/// One image to make: the camera, the file, and the image size.
+type View = (Camera, PathBuf, RenderSettings);
+
+/// Default image side without --width/--height and without a film in the scene, pixels.
+const DEFAULT_SIDE: usize = 512;
+
+/// The image size for a camera: --width and --height where given; else the camera's film
+/// (a Mitsuba sensor's), the missing side following the film's aspect ratio when one side
+/// is given; else 512 for a missing side.
+fn image_size(args: &RenderArgs, cam: &Camera) -> (usize, usize) {
+    match (args.width, args.height, cam.film_px) {
+        (Some(w), Some(h), _) => (w, h),
+        (None, None, Some([fw, fh])) => (fw as usize, fh as usize),
+        (Some(w), None, Some([fw, fh])) => (
+            w,
+            ((w as f64 * fh as f64 / fw as f64).round() as usize).max(1),
+        ),
+        (None, Some(h), Some([fw, fh])) => (
+            ((h as f64 * fw as f64 / fh as f64).round() as usize).max(1),
+            h,
+        ),
+        (w, h, None) => (w.unwrap_or(DEFAULT_SIDE), h.unwrap_or(DEFAULT_SIDE)),
+    }
+}
+
+fn view(args: &RenderArgs, cam: Camera, path: PathBuf) -> Result<View> {
+    let (w, h) = image_size(args, &cam);
+    let settings = RenderSettings::new(w, h, args.samples)?;
+    Ok((cam, path, settings))
+}
 
 /// Every view to render, checked before any solving: the chosen camera to OUTPUT, or
 /// with --all-cameras each of the scene's to OUTPUT-CAMERA.EXT.
-fn views(
-    args: &RenderArgs,
-    scene: &Scene,
-    unit: f64,
-    out: &Path,
-) -> Result<Vec<(Camera, PathBuf)>> {
+fn views(args: &RenderArgs, scene: &Scene, unit: f64, out: &Path) -> Result<Vec<View>> {
     if !args.all_cameras {
         let cam = crate::config::camera(scene, &args.camera, unit)?;
-        return Ok(vec![(cam, out.to_path_buf())]);
+        return Ok(vec![view(args, cam, out.to_path_buf())?]);
     }
     if args.camera.camera.is_some() {
         bail!("--all-cameras renders every camera of the scene; drop --camera");
@@ -72,19 +98,19 @@ fn views(
     if scene.cameras().is_empty() {
         bail!("--all-cameras: the scene has no cameras");
     }
-    let mut v: Vec<(Camera, PathBuf)> = Vec::new();
+    let mut v: Vec<View> = Vec::new();
     for c in scene.cameras() {
         let mut one = args.camera.clone();
         one.camera = Some(c.name.clone());
         let cam = crate::config::camera(scene, &one, unit)?;
         let path = camera_path(out, &c.name);
-        if v.iter().any(|(_, p)| *p == path) {
+        if v.iter().any(|(_, p, _)| *p == path) {
             bail!(
                 "--all-cameras: two cameras would both be written to {}",
                 path.display()
             );
         }
-        v.push((cam, path));
+        v.push(view(args, cam, path)?);
     }
     Ok(v)
 }
@@ -123,7 +149,12 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let out = args.output.clone().unwrap_or_else(|| default_output(args));
     check_output_path(&out)?;
     let format = ImageFormat::from_path(&out)?;
-    let settings = RenderSettings::new(args.width, args.height, args.samples)?;
+    // The image size is checked here when it does not depend on the camera.
+    RenderSettings::new(
+        args.width.unwrap_or(DEFAULT_SIDE),
+        args.height.unwrap_or(DEFAULT_SIDE),
+        args.samples,
+    )?;
     if let Some(ev) = args.exposure.filter(|ev| !ev.is_finite()) {
         bail!("--exposure must be a finite number of EV, got {ev}");
     }
@@ -196,7 +227,6 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     } else {
         Shading::Smooth
     };
-    let ts = TraceSettings::new(settings, args.edge_samples, shading)?;
     let tracer = match args.renderer {
         Renderer::Raytrace => Some(Tracer::new(&scene, &mesh, &solution, shading)?),
         Renderer::Raster => None,
@@ -208,9 +238,13 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     };
     let mut files = Vec::new();
     let emitting = scene.emitting_faces();
-    for (cam, path) in &views {
+    for (cam, path, settings) in &views {
+        let settings = *settings;
         let image = match &tracer {
-            Some(tr) => tr.render(cam, &ts),
+            Some(tr) => tr.render(
+                cam,
+                &TraceSettings::new(settings, args.edge_samples, shading)?,
+            ),
             None => render(scene.geometry(), &mesh, &verts, cam, &settings),
         };
         let exposure = match (format, args.exposure) {
@@ -239,10 +273,11 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             encode(&image, format, exposure.ev(), args.tone_map)?,
             cam.name.clone(),
             exposure,
+            settings,
         ));
     }
     rep.record("render", t.elapsed());
-    let camera = &views[0].0;
+    let (camera, _, settings) = &views[0];
     let mut bounce_files = Vec::new();
     for (k, term) in bounce_terms.iter().enumerate() {
         let img = render(
@@ -250,7 +285,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             &mesh,
             &mesh.vertex_values(term),
             camera,
-            &settings,
+            settings,
         );
         // The bounces share the full image's exposure, so that they compare.
         bounce_files.push((
@@ -260,14 +295,14 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     }
     // All or nothing: every image staged, then all renamed into place.
     let mut staged = Outputs::new();
-    for (path, bytes, _, _) in &files {
+    for (path, bytes, _, _, _) in &files {
         staged.bytes(path, bytes)?;
     }
     for (p, b) in &bounce_files {
         staged.bytes(p, b)?;
     }
     staged.commit()?;
-    for (path, _, name, exposure) in &files {
+    for (path, _, name, exposure, settings) in &files {
         eprintln!(
             "wrote {} ({}×{}, {}×{} samples per pixel, {}, {}, camera '{}')",
             path.display(),
