@@ -196,7 +196,7 @@ mod tests {
         let s = sample();
         assert!(!s.scene.cameras.is_empty() && !s.scene.materials.is_empty());
         let bytes = saved(&s);
-        assert!(bytes.starts_with(b"RADSOL\0\x02\0\0\0"));
+        assert!(bytes.starts_with(b"RADSOL\0\x03\0\0\0"));
         let back = load(&bytes).unwrap();
         assert_eq!(back, s);
         // The rebuilt mesh matches.
