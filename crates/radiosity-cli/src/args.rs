@@ -2,6 +2,7 @@
 //! `config.rs`; nothing here does work.
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use radiosity::render::raytrace::GatherSettings;
 use std::path::PathBuf;
 
 /// Radiosity: physically based diffuse global illumination.
@@ -327,9 +328,8 @@ fn parse_tone_map(s: &str) -> Result<radiosity::render::tonemap::ToneMap, String
     s.parse().map_err(|e: radiosity::Error| e.message)
 }
 
-/// Most worker threads accepted: far more than any machine's cores, and few enough that a
-/// mistyped count fails at once instead of spending seconds starting threads.
-pub const MAX_THREADS: usize = 1024;
+/// Most worker threads accepted ([`radiosity::defaults::MAX_THREADS`]).
+pub use radiosity::defaults::MAX_THREADS;
 
 fn parse_threads(s: &str) -> Result<usize, String> {
     match s.trim().parse::<usize>() {
@@ -370,13 +370,13 @@ pub struct RenderArgs {
     #[arg(short, long, value_name = "FILE")]
     pub output: Option<PathBuf>,
     /// Image width, pixels.
-    #[arg(long, default_value_t = 512)]
+    #[arg(long, default_value_t = radiosity::defaults::IMAGE_WIDTH)]
     pub width: usize,
     /// Image height, pixels.
-    #[arg(long, default_value_t = 512)]
+    #[arg(long, default_value_t = radiosity::defaults::IMAGE_HEIGHT)]
     pub height: usize,
     /// Supersampling: N×N samples per pixel, box-filtered.
-    #[arg(long, value_name = "N", default_value_t = 3)]
+    #[arg(long, value_name = "N", default_value_t = radiosity::defaults::SAMPLES)]
     pub samples: usize,
     /// PNG exposure in EV (stops): radiance × 2^EV, then clamp and sRGB. At 0 EV a
     /// radiance of 1 W/(m² sr) is white.
@@ -410,22 +410,22 @@ pub struct RenderArgs {
     #[arg(long)]
     pub no_final_gather: bool,
     /// Final gather: shadow rays per emitting face, per axis (N×N).
-    #[arg(long, value_name = "N", default_value_t = 8)]
+    #[arg(long, value_name = "N", default_value_t = GatherSettings::default().shadow_samples)]
     pub shadow_samples: usize,
     /// Final gather: indirect rays per axis (N×N, cosine-weighted); 0 interpolates the
     /// solution's own indirect irradiance (no noise).
-    #[arg(long, value_name = "N", default_value_t = 0)]
+    #[arg(long, value_name = "N", default_value_t = GatherSettings::default().indirect_samples)]
     pub indirect_samples: usize,
     /// Final gather without indirect rays: pixels across the hemicube that gathers the
     /// indirect irradiance at every mesh vertex (even).
-    #[arg(long, value_name = "N", default_value_t = 64)]
+    #[arg(long, value_name = "N", default_value_t = GatherSettings::default().hemicube_resolution)]
     pub gather_resolution: usize,
     /// Render every camera of the scene from the one solve, each to OUTPUT-CAMERA.EXT.
     #[arg(long)]
     pub all_cameras: bool,
     /// Ray tracer: rays per axis in pixels that see more than one surface (N×N); emitters'
     /// edges are covered analytically.
-    #[arg(long, value_name = "N", default_value_t = 16)]
+    #[arg(long, value_name = "N", default_value_t = radiosity::defaults::EDGE_SAMPLES)]
     pub edge_samples: usize,
     /// Also write one image per bounce (Neumann series terms 0 to 8, or fewer when the
     /// solve converged sooner), named OUTPUT-bounceK.EXT.

@@ -3,6 +3,7 @@
 use crate::args::{CameraArgs, FormFactorArg, SolveOptions, SolverArg};
 use anyhow::{bail, Result};
 use clap::ValueEnum;
+use radiosity::defaults;
 use radiosity::formfactor::Method;
 use radiosity::geometry::MeshSettings;
 use radiosity::pipeline::Config;
@@ -10,8 +11,6 @@ use radiosity::scene::{Camera, Scene};
 use radiosity::solve::{SolverKind, StopCriteria};
 use radiosity::Vec3;
 use radiosity_io::scene_file::FileOptions;
-
-pub const DEFAULT_ELEMENTS: usize = 4000;
 
 pub fn solver_kind(s: SolverArg) -> SolverKind {
     match s {
@@ -50,16 +49,22 @@ pub fn method(o: &SolveOptions, file: &FileOptions) -> Result<Method> {
     };
     Ok(match kind {
         FormFactorArg::Hemicube => Method::Hemicube {
-            resolution: o.hemicube_res.or(file.hemicube_res).unwrap_or(64),
+            resolution: o
+                .hemicube_res
+                .or(file.hemicube_res)
+                .unwrap_or(defaults::HEMICUBE_RESOLUTION),
             points: o
                 .hemicubes_per_axis
                 .or(file.hemicubes_per_axis)
-                .unwrap_or(2),
+                .unwrap_or(defaults::HEMICUBES_PER_AXIS),
             near_field,
         },
         FormFactorArg::Raycast => Method::RayCast {
-            samples: o.rays_per_pair.or(file.rays_per_pair).unwrap_or(16),
-            seed: o.seed.or(file.seed).unwrap_or(1),
+            samples: o
+                .rays_per_pair
+                .or(file.rays_per_pair)
+                .unwrap_or(defaults::RAYS_PER_PAIR),
+            seed: o.seed.or(file.seed).unwrap_or(defaults::SEED),
             near_field,
         },
     })
@@ -91,7 +96,7 @@ pub fn solve_config(o: &SolveOptions, metres_per_unit: f64, file: &FileOptions) 
         (None, Some(n), _, _) => MeshSettings::TargetElements(n),
         (None, None, Some(h), _) => MeshSettings::MaxElementSize(h),
         (None, None, None, Some(n)) => MeshSettings::TargetElements(n),
-        (None, None, None, None) => MeshSettings::TargetElements(DEFAULT_ELEMENTS),
+        (None, None, None, None) => MeshSettings::TargetElements(defaults::ELEMENTS),
     };
     let solver = match (o.solver, &file.solver) {
         (Some(s), _) => solver_kind(s),
@@ -102,14 +107,19 @@ pub fn solve_config(o: &SolveOptions, metres_per_unit: f64, file: &FileOptions) 
     if max_iterations == Some(0) {
         bail!("--max-iterations must be at least 1");
     }
-    let tolerance = o.tolerance.or(file.tolerance).unwrap_or(1e-4);
+    let tolerance = o
+        .tolerance
+        .or(file.tolerance)
+        .unwrap_or(defaults::TOLERANCE);
     Ok(Config {
         mesh,
         form_factors: method(o, file)?,
         solver,
         stop: StopCriteria::new(tolerance, max_iterations)?,
         memory_budget: memory_budget_bytes(
-            o.memory_budget.or(file.memory_budget_gib).unwrap_or(4.0),
+            o.memory_budget
+                .or(file.memory_budget_gib)
+                .unwrap_or(defaults::MEMORY_BUDGET_GIB),
         )?,
         hierarchical_threshold: match o.hr_threshold {
             Some(t) if !(t.is_finite() && t > 0.0) => {
@@ -120,7 +130,8 @@ pub fn solve_config(o: &SolveOptions, metres_per_unit: f64, file: &FileOptions) 
     })
 }
 
-/// The camera: the scene's first camera (or one framing the scene from −z), with any
+/// The camera: the scene's first camera (or one framing the scene from −z,
+/// [`defaults::camera`]), with any
 /// flag overriding its part. Flags are in the scene's unit.
 pub fn camera(scene: &Scene, c: &CameraArgs, metres_per_unit: f64) -> Result<Camera> {
     let chosen = match &c.camera {
@@ -142,14 +153,7 @@ pub fn camera(scene: &Scene, c: &CameraArgs, metres_per_unit: f64) -> Result<Cam
     };
     let base = match chosen {
         Some(cam) => cam.clone(),
-        None => {
-            let b = scene.bounds();
-            let centre = b.center();
-            let ext = b.extent();
-            let fov: f64 = 40.0;
-            let dist = 0.5 * ext.x.max(ext.y) / (fov.to_radians() * 0.5).tan() + 0.5 * ext.z;
-            Camera::look_at(centre - Vec3::Z * dist * 1.1, centre, Vec3::Y, fov)?
-        }
+        None => defaults::camera(scene)?,
     };
     let v = |a: [f64; 3]| Vec3::from_array(a) * metres_per_unit;
     let eye = c.eye.map(v).unwrap_or(base.eye);

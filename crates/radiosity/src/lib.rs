@@ -37,6 +37,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod accel;
+pub mod defaults;
 pub mod error;
 pub mod formfactor;
 pub mod geometry;

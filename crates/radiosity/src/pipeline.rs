@@ -47,15 +47,15 @@ pub const DEFAULT_MEMORY_BUDGET: u64 = 4 << 30;
 impl Default for Config {
     fn default() -> Self {
         Config {
-            mesh: MeshSettings::TargetElements(4000),
+            mesh: MeshSettings::TargetElements(crate::defaults::ELEMENTS),
             form_factors: Method::Hemicube {
-                resolution: 64,
-                points: 2,
+                resolution: crate::defaults::HEMICUBE_RESOLUTION,
+                points: crate::defaults::HEMICUBES_PER_AXIS,
                 near_field: crate::formfactor::nearfield::DEFAULT_K,
             },
             solver: SolverKind::Jacobi,
             stop: StopCriteria {
-                tolerance: 1e-4,
+                tolerance: crate::defaults::TOLERANCE,
                 max_iterations: None,
             },
             memory_budget: DEFAULT_MEMORY_BUDGET,
