@@ -241,31 +241,8 @@ pub fn solve(scene: &Scene, config: &Config, obs: &dyn Observer) -> Result<Outco
         let (tris, face) = scene.triangles();
         (Bvh::build(&tris), face)
     });
-    let hemicube;
-    let raycast;
-    let ff: &dyn FormFactor = match config.form_factors {
-        Method::Hemicube {
-            resolution,
-            points,
-            near_field,
-        } => {
-            let nf = NearField::new(&mesh, &bvh_data.0, &bvh_data.1, near_field, 1);
-            hemicube = Hemicube::new(scene.geometry(), &mesh, resolution)?
-                .with_points(points)?
-                .with_near_field(nf);
-            &hemicube
-        }
-        Method::RayCast {
-            samples,
-            seed,
-            near_field,
-        } => {
-            let nf = NearField::new(&mesh, &bvh_data.0, &bvh_data.1, near_field, seed);
-            raycast =
-                RayCast::new(&mesh, &bvh_data.0, &bvh_data.1, samples, seed)?.with_near_field(nf);
-            &raycast
-        }
-    };
+    let method = form_factor_method(scene, &mesh, &bvh_data.0, &bvh_data.1, config.form_factors)?;
+    let ff: &dyn FormFactor = method.as_ref();
     let advance = |phase: Phase| move |d: usize| obs.advance(phase, d as u64);
     let matrix = if fits {
         let adv = advance(Phase::FormFactors);
@@ -331,6 +308,8 @@ pub fn solve(scene: &Scene, config: &Config, obs: &dyn Observer) -> Result<Outco
         &bvh_data.0,
         &bvh_data.1,
     );
+    // The method borrows the mesh, which the outcome takes.
+    drop(method);
     Ok(Outcome {
         mesh,
         system,
@@ -344,6 +323,40 @@ pub fn solve(scene: &Scene, config: &Config, obs: &dyn Observer) -> Result<Outco
         timings,
         matrix,
         hierarchy: None,
+    })
+}
+
+/// The form factor method `method` over `mesh`, with its near field, as [`solve`] uses
+/// it: rows of F on demand, for front ends that step a solver themselves. `bvh` and
+/// `tri_face` are [`Bvh::build`] over [`Scene::triangles`] and its face per triangle.
+pub fn form_factor_method<'a>(
+    scene: &'a Scene,
+    mesh: &'a Mesh,
+    bvh: &'a Bvh,
+    tri_face: &'a [u32],
+    method: Method,
+) -> Result<Box<dyn FormFactor + 'a>> {
+    Ok(match method {
+        Method::Hemicube {
+            resolution,
+            points,
+            near_field,
+        } => {
+            let nf = NearField::new(mesh, bvh, tri_face, near_field, 1);
+            Box::new(
+                Hemicube::new(scene.geometry(), mesh, resolution)?
+                    .with_points(points)?
+                    .with_near_field(nf),
+            )
+        }
+        Method::RayCast {
+            samples,
+            seed,
+            near_field,
+        } => {
+            let nf = NearField::new(mesh, bvh, tri_face, near_field, seed);
+            Box::new(RayCast::new(mesh, bvh, tri_face, samples, seed)?.with_near_field(nf))
+        }
     })
 }
 
@@ -471,7 +484,8 @@ pub struct HierarchyStats {
     pub threshold: f64,
 }
 
-/// Row sums computed row by row without storing F.
+/// Row sums computed row by row without storing F; `progress(rows_done)` after every row
+/// (from worker threads).
 pub fn row_sums_without_matrix(
     ff: &dyn FormFactor,
     n: usize,
@@ -482,9 +496,7 @@ pub fn row_sums_without_matrix(
         row.resize(n, 0.0);
         ff.row(ElementId(i as u32), row);
         let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-        if d % 64 == 0 || d == n {
-            progress(d);
-        }
+        progress(d);
         row.iter().map(|&x| x as f64).sum::<f64>()
     };
     #[cfg(feature = "parallel")]
@@ -492,6 +504,7 @@ pub fn row_sums_without_matrix(
         use rayon::prelude::*;
         (0..n)
             .into_par_iter()
+            .panic_fuse()
             .map_with(Vec::new(), |row, i| one(i, row))
             .collect()
     }

@@ -94,9 +94,11 @@ impl FormFactorMatrix {
         (n as u128) * (n as u128) * 4
     }
 
-    /// Compute every row with `ff`. `progress(rows_done)` is called now and then (from
-    /// worker threads). Fails with [`ErrorKind::MemoryBudget`] when the matrix would need
-    /// more than `budget_bytes`.
+    /// Compute every row with `ff`. `progress(rows_done)` is called after every row (from
+    /// worker threads), so that a caller can follow the work row by row, or stop it there
+    /// by unwinding (a front end's Ctrl-C): the rows not yet started are then skipped.
+    /// Fails with [`ErrorKind::MemoryBudget`] when the matrix would need more than
+    /// `budget_bytes`.
     pub fn compute(
         ff: &dyn FormFactor,
         n: usize,
@@ -125,15 +127,19 @@ impl FormFactorMatrix {
                 ff.row(ElementId(i as u32), row);
             }
             let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-            if d % 64 == 0 || d == n {
-                progress(d);
-            }
+            progress(d);
         };
         if n > 0 {
             #[cfg(feature = "parallel")]
             {
                 use rayon::prelude::*;
-                data.par_chunks_mut(n).enumerate().for_each(work);
+                // A panic in a row (or a front end's cancellation unwinding from
+                // `progress`) stops the other rows at once rather than after each
+                // remaining piece of the split has started.
+                data.par_chunks_mut(n)
+                    .enumerate()
+                    .panic_fuse()
+                    .for_each(work);
             }
             #[cfg(not(feature = "parallel"))]
             data.chunks_mut(n).enumerate().for_each(work);

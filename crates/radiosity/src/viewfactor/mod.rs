@@ -369,7 +369,14 @@ pub fn compute(
     #[cfg(feature = "parallel")]
     let rows: Vec<(UpperRow, ComputeStats)> = {
         use rayon::prelude::*;
-        (0..n).into_par_iter().with_max_len(1).map(row).collect()
+        // panic_fuse: an unwinding from `progress` (a front end's cancellation) stops
+        // the rows not yet started.
+        (0..n)
+            .into_par_iter()
+            .with_max_len(1)
+            .panic_fuse()
+            .map(row)
+            .collect()
     };
     #[cfg(not(feature = "parallel"))]
     let rows: Vec<(UpperRow, ComputeStats)> = (0..n).map(row).collect();
