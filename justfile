@@ -4,7 +4,7 @@ fmt:
 clippy:
     cargo clippy --workspace --all-targets
 test:
-    cargo test --workspace
+    scripts/test
 bench:
     cargo run --release -p radiosity-cli -- bench pipeline
     cargo run --release -p radiosity-cli -- bench rays
