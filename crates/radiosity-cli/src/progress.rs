@@ -107,7 +107,7 @@ impl Observer for Reporter {
     fn step(&self, p: &Progress) {
         *self.last_step.lock().unwrap() = Some(*p);
         if let Some(b) = self.bar.lock().unwrap().as_ref() {
-            if p.iteration % 16 == 0 || p.iteration < 16 {
+            if p.iteration.is_multiple_of(16) || p.iteration < 16 {
                 b.set_message(format!("step {}, residual {:.3e}", p.iteration, p.residual));
             }
         }

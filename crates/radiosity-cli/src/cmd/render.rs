@@ -57,30 +57,8 @@ type Loaded = (Scene, Mesh, Solution, Vec<View>, Vec<Vec<Rgb>>);
 /// One image to make: the camera, the file, and the image size.
 type View = (Camera, PathBuf, RenderSettings);
 
-/// Default image side without --width/--height and without a film in the scene, pixels.
-const DEFAULT_SIDE: usize = 512;
-
-/// The image size for a camera: --width and --height where given; else the camera's film
-/// (a Mitsuba sensor's), the missing side following the film's aspect ratio when one side
-/// is given; else 512 for a missing side.
-fn image_size(args: &RenderArgs, cam: &Camera) -> (usize, usize) {
-    match (args.width, args.height, cam.film_px) {
-        (Some(w), Some(h), _) => (w, h),
-        (None, None, Some([fw, fh])) => (fw as usize, fh as usize),
-        (Some(w), None, Some([fw, fh])) => (
-            w,
-            ((w as f64 * fh as f64 / fw as f64).round() as usize).max(1),
-        ),
-        (None, Some(h), Some([fw, fh])) => (
-            ((h as f64 * fw as f64 / fh as f64).round() as usize).max(1),
-            h,
-        ),
-        (w, h, None) => (w.unwrap_or(DEFAULT_SIDE), h.unwrap_or(DEFAULT_SIDE)),
-    }
-}
-
 fn view(args: &RenderArgs, cam: Camera, path: PathBuf) -> Result<View> {
-    let (w, h) = image_size(args, &cam);
+    let (w, h) = radiosity::defaults::image_size(args.width, args.height, cam.film_px);
     let settings = RenderSettings::new(w, h, args.samples)?;
     Ok((cam, path, settings))
 }
@@ -151,8 +129,8 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let format = ImageFormat::from_path(&out)?;
     // The image size is checked here when it does not depend on the camera.
     RenderSettings::new(
-        args.width.unwrap_or(DEFAULT_SIDE),
-        args.height.unwrap_or(DEFAULT_SIDE),
+        args.width.unwrap_or(radiosity::defaults::IMAGE_WIDTH),
+        args.height.unwrap_or(radiosity::defaults::IMAGE_HEIGHT),
         args.samples,
     )?;
     if let Some(ev) = args.exposure.filter(|ev| !ev.is_finite()) {

@@ -37,7 +37,7 @@ fn data_uri(bytes: &[u8]) -> String {
 /// A binary glTF container around `json` and an optional BIN chunk.
 fn glb(json: &[u8], bin: Option<&[u8]>) -> Vec<u8> {
     let mut json = json.to_vec();
-    while json.len() % 4 != 0 {
+    while !json.len().is_multiple_of(4) {
         json.push(b' ');
     }
     let mut body = Vec::new();
@@ -71,7 +71,7 @@ struct Bin {
 
 impl Bin {
     fn view(&mut self, bytes: &[u8]) -> usize {
-        while self.data.len() % 4 != 0 {
+        while !self.data.len().is_multiple_of(4) {
             self.data.push(0);
         }
         let offset = self.data.len();

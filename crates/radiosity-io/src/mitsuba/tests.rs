@@ -1278,13 +1278,13 @@ fn mutated_input_never_panics_and_errors_have_locations() {
             .iter()
             .map(|(n, b)| (n.to_string(), b.clone()))
             .collect();
-        let scene_bytes = if rng.next_u64() % 8 == 0 {
+        let scene_bytes = if rng.next_u64().is_multiple_of(8) {
             FUZZ_SCENE.as_bytes().to_vec()
         } else {
             mutate(&mut rng, FUZZ_SCENE.as_bytes())
         };
         for (name, bytes) in &base {
-            if rng.next_u64() % 6 == 0 {
+            if rng.next_u64().is_multiple_of(6) {
                 files.insert(name.to_string(), mutate(&mut rng, bytes));
             }
         }

@@ -1343,7 +1343,7 @@ mod tests {
                 f64::INFINITY
             };
             let t_min = if k % 5 == 0 { 1e-3 } else { 0.0 };
-            let skip = |p: u32| k % 4 == 0 && p % 7 == 0;
+            let skip = |p: u32| k % 4 == 0 && p.is_multiple_of(7);
 
             let expect = brute(&tris, &ray, t_min, t_max, skip);
             let got = bvh.closest_hit(&ray, t_min, t_max, skip);
