@@ -143,11 +143,18 @@ def test_defaults_are_the_cli_defaults(cli):
     """The command line's help shows the same defaults as DEFAULTS for every flag both
     have."""
     render = cli_defaults(cli, "render")
-    for flag, key in [("width", "width"), ("height", "height"), ("samples", "samples"),
+    # The image size defaults to the camera's film, else 512: the help says so in words.
+    render_help = " ".join(run_cli(cli, "render", "--help").stdout.split())
+    for key in ["width", "height"]:
+        assert f"else {rad.DEFAULTS[key]}" in render_help, key
+    # The CLI's PNG exposure is automatic (from the view's own pixels); the package's
+    # to_png takes DEFAULTS["exposure"] EV (a known difference, docs/python.md).
+    assert "--exposure" in render_help
+    for flag, key in [("samples", "samples"),
                       ("shadow-samples", "shadow_samples"),
                       ("indirect-samples", "indirect_samples"),
                       ("gather-resolution", "gather_resolution"),
-                      ("edge-samples", "edge_samples"), ("exposure", "exposure"),
+                      ("edge-samples", "edge_samples"),
                       ("tone-map", "tone_map")]:
         assert render[flag] in spellings(rad.DEFAULTS[key]) or render[flag] == str(
             rad.DEFAULTS[key]), flag

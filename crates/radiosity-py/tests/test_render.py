@@ -38,7 +38,9 @@ def test_png_is_the_cli_png_to_the_byte(cli, small, image, tmp_path):
     saved = tmp_path / "box.radsol"
     small.save(saved)
     out = tmp_path / "cli.png"
-    run_cli(cli, "render", "--solution", saved, "-o", out, "--width", W, "--height", H)
+    # At the package's fixed exposure: the CLI's PNG default is automatic (docs/python.md).
+    run_cli(cli, "render", "--solution", saved, "-o", out, "--width", W, "--height", H,
+            "--exposure", rad.DEFAULTS["exposure"])
     png = image._repr_png_()
     assert png[:8] == b"\x89PNG\r\n\x1a\n"
     assert png == out.read_bytes()
