@@ -38,6 +38,7 @@
 
 pub mod accel;
 pub mod defaults;
+pub mod distribute;
 pub mod error;
 pub mod formfactor;
 pub mod geometry;

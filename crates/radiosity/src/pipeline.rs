@@ -243,7 +243,10 @@ pub struct GroupSolution {
 }
 
 /// `Σ_g f_g S_g` over `(S_g, f_g)`, for `n` elements.
-fn sum_solutions<'a>(parts: impl Iterator<Item = (&'a Solution, f64)>, n: usize) -> Solution {
+pub(crate) fn sum_solutions<'a>(
+    parts: impl Iterator<Item = (&'a Solution, f64)>,
+    n: usize,
+) -> Solution {
     let mut out = Solution {
         radiosity: vec![crate::math::Rgb::ZERO; n],
         irradiance: vec![crate::math::Rgb::ZERO; n],
@@ -290,7 +293,7 @@ pub fn combine(groups: &[GroupSolution], dimming: &crate::scene::Dimming) -> Res
     ))
 }
 
-fn timed<T>(
+pub(crate) fn timed<T>(
     obs: &dyn Observer,
     t: &mut Vec<(Phase, Duration)>,
     phase: Phase,
@@ -317,6 +320,22 @@ fn timed<T>(
 /// [`Outcome::groups`]. The hierarchical solver refuses more than one group; it
 /// integrates the luminaires' direct light over every element it makes.
 pub fn solve(scene: &Scene, config: &Config, obs: &dyn Observer) -> Result<Outcome> {
+    solve_on(scene, config, obs, &crate::distribute::Single)
+}
+
+/// [`solve`] on the ranks of `comm`, each calling it alike: with more than one rank, the
+/// form factor rows and the Jacobi, Gauss–Seidel and progressive solves are split over
+/// them ([`crate::distribute`]); every rank returns the whole outcome. The hierarchical
+/// solver and the Neumann series run replicated (every rank solves the whole scene).
+pub fn solve_on(
+    scene: &Scene,
+    config: &Config,
+    obs: &dyn Observer,
+    comm: &dyn crate::distribute::Communicator,
+) -> Result<Outcome> {
+    if comm.size() > 1 && crate::distribute::pipeline::distributes(config.solver) {
+        return crate::distribute::pipeline::solve(scene, config, obs, comm);
+    }
     let mut timings = Vec::new();
     let settings = config.mesh_settings(scene);
     let mesh = timed(obs, &mut timings, Phase::Mesh, None, || {
@@ -543,7 +562,7 @@ pub fn form_factor_method<'a>(
 /// includes its first bounce `ρ E_direct`: `H += E_direct` (so that `B = E + ρ H` with E
 /// the surfaces' own emission), and the balance's emitted and absorbed powers both grow by
 /// `Σ A (1 − ρ) E_direct` (the direct light absorbed at once; its check error is kept).
-fn add_direct(
+pub(crate) fn add_direct(
     system: &System,
     mut solution: Solution,
     energy: EnergyBalance,

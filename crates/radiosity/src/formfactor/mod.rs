@@ -39,6 +39,14 @@ pub trait FormFactor: Sync {
         let k = i.index() + 1;
         out[k..].copy_from_slice(&full[k..]);
     }
+
+    /// Row i exactly as [`FormFactorMatrix::compute`] stores it, computed alone (a
+    /// distributed solve computes each rank's rows this way and must get the single
+    /// process's numbers bit for bit). The default is [`FormFactor::row`], right for
+    /// methods without [`FormFactor::reciprocal_areas`]; those with it must override this.
+    fn row_as_stored(&self, i: ElementId, out: &mut [f32]) {
+        self.row(i, out);
+    }
 }
 
 /// Which method computes form factors, with its parameters.

@@ -213,4 +213,19 @@ impl FormFactor for RayCast<'_> {
             *o = self.pair(i, j) as f32;
         }
     }
+    fn row_as_stored(&self, i: ElementId, out: &mut [f32]) {
+        // The upper part as `row_upper`, the lower one as `FormFactorMatrix::compute`
+        // fills it from the upper triangle: the stored f32 of F_ji times A_j / A_i.
+        let area = &self.mesh.element_area;
+        let i = i.index();
+        for (j, o) in out.iter_mut().enumerate() {
+            *o = match j.cmp(&i) {
+                std::cmp::Ordering::Equal => 0.0,
+                std::cmp::Ordering::Greater => self.pair(i, j) as f32,
+                std::cmp::Ordering::Less => {
+                    ((self.pair(j, i) as f32) as f64 * area[j] / area[i]) as f32
+                }
+            };
+        }
+    }
 }
