@@ -4,6 +4,7 @@ mod alloc;
 mod args;
 mod cmd;
 mod config;
+mod dist;
 mod load;
 mod progress;
 
@@ -38,6 +39,20 @@ fn main() {
             std::process::exit(1);
         }
     }
+    dist::start();
+    // Under MPI, the commands that solve run on every rank (and ranks other than 0 end
+    // after the solve); the others run on rank 0 alone.
+    let distributed = matches!(
+        cli.command,
+        args::Command::Render(_)
+            | args::Command::Export(_)
+            | args::Command::Solve(_)
+            | args::Command::Photometry(_)
+            | args::Command::Report(_)
+    );
+    if !distributed {
+        dist::end_unless_root();
+    }
     let result = match &cli.command {
         args::Command::Render(a) => cmd::render::run(a),
         args::Command::Export(a) => cmd::export::run(a),
@@ -53,10 +68,15 @@ fn main() {
         // Broken pipes (output piped into `head`) are not failures.
         if let Some(io) = e.downcast_ref::<std::io::Error>() {
             if io.kind() == std::io::ErrorKind::BrokenPipe {
+                dist::finish();
                 std::process::exit(0);
             }
         }
-        eprintln!("error: {e:#}");
-        std::process::exit(1);
+        match dist::label() {
+            Some(l) => eprintln!("error ({l}): {e:#}"),
+            None => eprintln!("error: {e:#}"),
+        }
+        dist::fail(1);
     }
+    dist::finish();
 }

@@ -17,16 +17,99 @@ pub struct Reporter {
     bar: Mutex<Option<ProgressBar>>,
     pub phases: Mutex<Vec<PhaseRecord>>,
     last_step: Mutex<Option<Progress>>,
+    /// Under MPI (more than one rank): this rank's progress lines.
+    ranks: Option<RankLines>,
+}
+
+/// One line per phase start and end, and per tenth of its work at most every
+/// [`RankLines::EVERY`], prefixed `rank r/N:`: with several ranks, what each was doing
+/// when one failed. Rank 0 shows its bars or phase lines besides.
+struct RankLines {
+    label: String,
+    /// (phase total, last tenth printed, when) of the current phase.
+    state: Mutex<(Option<u64>, u64, std::time::Instant)>,
+    /// `RADIOSITY_TEST_ABORT=RANK:PHASE` (tests only): this rank aborts in that phase.
+    abort_in: Option<String>,
+}
+
+impl RankLines {
+    const EVERY: Duration = Duration::from_secs(1);
+
+    fn new() -> Option<RankLines> {
+        let label = crate::dist::label()?;
+        let abort_in = std::env::var("RADIOSITY_TEST_ABORT").ok().and_then(|v| {
+            let (r, phase) = v.split_once(':')?;
+            (r.parse::<usize>().ok()? == crate::dist::rank()).then(|| phase.to_string())
+        });
+        Some(RankLines {
+            label,
+            state: Mutex::new((None, 0, std::time::Instant::now())),
+            abort_in,
+        })
+    }
+
+    /// One write per line: the launcher forwards every rank's stderr, and pieces of a
+    /// line written apart would interleave with other ranks' lines.
+    fn line(&self, text: &str) {
+        use std::io::Write;
+        let line = format!("{}: {text}\n", self.label);
+        let _ = std::io::stderr().lock().write_all(line.as_bytes());
+    }
+
+    /// The test hook: abort (as a crashed rank would end) once in `phase`'s work.
+    fn maybe_abort(&self, phase: Phase) {
+        if self.abort_in.as_deref() == Some(phase.name()) {
+            self.line(&format!(
+                "aborting in {} (RADIOSITY_TEST_ABORT)",
+                phase.name()
+            ));
+            std::process::abort();
+        }
+    }
+
+    fn begin(&self, phase: Phase, total: Option<u64>) {
+        *self.state.lock().unwrap() = (total, 0, std::time::Instant::now());
+        self.line(&format!("{} started", phase.name()));
+    }
+
+    fn advance(&self, phase: Phase, done: u64) {
+        self.maybe_abort(phase);
+        let mut st = self.state.lock().unwrap();
+        let Some(total) = st.0.filter(|&t| t > 0) else {
+            return;
+        };
+        let tenth = done * 10 / total;
+        if tenth > st.1 && st.2.elapsed() >= Self::EVERY && done < total {
+            *st = (st.0, tenth, std::time::Instant::now());
+            drop(st);
+            self.line(&format!("{} {} %", phase.name(), tenth * 10));
+        }
+    }
+
+    fn step(&self, p: &Progress) {
+        self.maybe_abort(Phase::Solve);
+        let mut st = self.state.lock().unwrap();
+        if st.2.elapsed() >= Self::EVERY {
+            st.2 = std::time::Instant::now();
+            drop(st);
+            self.line(&format!(
+                "solve step {}, residual {:.3e}",
+                p.iteration, p.residual
+            ));
+        }
+    }
 }
 
 impl Reporter {
+    /// Quiet on ranks other than 0 (under MPI), which print their progress lines only.
     pub fn new(quiet: bool) -> Reporter {
         Reporter {
             tty: std::io::stderr().is_terminal(),
-            quiet,
+            quiet: quiet || !crate::dist::is_root(),
             bar: Mutex::new(None),
             phases: Mutex::new(Vec::new()),
             last_step: Mutex::new(None),
+            ranks: RankLines::new(),
         }
     }
 
@@ -67,6 +150,9 @@ pub fn human_bytes(b: u64) -> String {
 impl Observer for Reporter {
     fn begin(&self, phase: Phase, total: Option<u64>) {
         alloc::reset_peak();
+        if let Some(r) = &self.ranks {
+            r.begin(phase, total);
+        }
         if self.tty && !self.quiet {
             let bar = match (phase, total) {
                 (Phase::FormFactors | Phase::RowSums | Phase::ViewFactors, Some(t)) => {
@@ -99,12 +185,18 @@ impl Observer for Reporter {
             *self.bar.lock().unwrap() = Some(bar);
         }
     }
-    fn advance(&self, _phase: Phase, done: u64) {
+    fn advance(&self, phase: Phase, done: u64) {
+        if let Some(r) = &self.ranks {
+            r.advance(phase, done);
+        }
         if let Some(b) = self.bar.lock().unwrap().as_ref() {
             b.set_position(done);
         }
     }
     fn step(&self, p: &Progress) {
+        if let Some(r) = &self.ranks {
+            r.step(p);
+        }
         *self.last_step.lock().unwrap() = Some(*p);
         if let Some(b) = self.bar.lock().unwrap().as_ref() {
             if p.iteration.is_multiple_of(16) || p.iteration < 16 {
@@ -122,6 +214,14 @@ impl Observer for Reporter {
         }
     }
     fn end(&self, phase: Phase, elapsed: Duration) {
+        if let Some(r) = &self.ranks {
+            r.line(&format!(
+                "{} done in {:.3} s, peak heap {}",
+                phase.name(),
+                elapsed.as_secs_f64(),
+                human_bytes(alloc::peak() as u64)
+            ));
+        }
         if let Some(b) = self.bar.lock().unwrap().take() {
             b.finish_and_clear();
         }

@@ -70,8 +70,16 @@ pub fn load_scene_in(
         convention,
     )?;
     let (desc, options) = (loaded.desc, loaded.options);
-    let scene = build_scene(&desc, args.scene.as_deref(), |w| eprintln!("warning: {w}"))?;
+    let root = crate::dist::is_root();
+    let scene = build_scene(&desc, args.scene.as_deref(), |w| {
+        if root {
+            eprintln!("warning: {w}")
+        }
+    })?;
     rep.record("load", t.elapsed());
+    if !root {
+        return Ok((desc, scene, options));
+    }
     let p = scene.emitted_power();
     eprintln!(
         "scene: {} faces, {} surfaces; emitted power {:.4} / {:.4} / {:.4} W (R/G/B), {:.1} lm",
@@ -210,7 +218,7 @@ pub fn solve_loaded(
     let mut config = crate::config::solve_config(opts, desc.metres_per_unit, file)?;
     if opts.solver.is_none() && file.solver.is_none() {
         config.solver = pipeline::default_solver(&scene, config.mesh, config.memory_budget)?;
-        if config.solver == radiosity::solve::SolverKind::Hierarchical {
+        if config.solver == radiosity::solve::SolverKind::Hierarchical && crate::dist::is_root() {
             eprintln!(
                 "solver: hierarchical (the default for scenes of more than {} faces, or where \
                  the dense form factor matrix would exceed the memory budget of {:.1} GiB; \
@@ -220,7 +228,9 @@ pub fn solve_loaded(
             );
         }
     }
-    let outcome = pipeline::solve(&scene, &config, rep)?;
+    let outcome = crate::dist::with(|comm| pipeline::solve_on(&scene, &config, rep, comm))?;
+    // Under MPI, rank 0 alone goes on to print and write.
+    crate::dist::end_unless_root();
     print_summary(&config, &outcome);
     Ok(Solved {
         desc,
@@ -259,6 +269,9 @@ pub fn print_summary(config: &Config, o: &Outcome) {
         match (st.reciprocity_error, o.hierarchy.is_some()) {
             (Some(r), _) => format!("{r:.3e}"),
             (None, true) => "0 by construction (one S = A_p F_pq = A_q F_qp per link)".into(),
+            (None, false) if o.matrix_stored => {
+                "n/a (F's rows are stored on different ranks)".into()
+            }
             (None, false) => "n/a (F not stored)".into(),
         },
         st.row_sum_min,
@@ -309,8 +322,12 @@ fn print_uniform_form_factors(config: &Config, o: &Outcome) {
         o.mesh.len(),
         if o.matrix_stored {
             format!(
-                "dense F stored, {:.1} MiB",
-                (o.mesh.len() as f64).powi(2) * 4.0 / (1u64 << 20) as f64
+                "dense F stored, {:.1} MiB{}",
+                (o.mesh.len() as f64).powi(2) * 4.0 / (1u64 << 20) as f64,
+                match crate::dist::size() {
+                    1 => String::new(),
+                    n => format!(" in rows over {n} ranks"),
+                }
             )
         } else {
             "F not stored: rows computed as shot".to_string()
@@ -365,6 +382,10 @@ fn resolved(path: &Path) -> std::path::PathBuf {
 }
 
 pub fn check_output_path(path: &Path) -> Result<()> {
+    // Under MPI only rank 0 writes (and its file system is the one that counts).
+    if !crate::dist::is_root() {
+        return Ok(());
+    }
     let dir = folder_of(path);
     if !dir.is_dir() {
         bail!(
