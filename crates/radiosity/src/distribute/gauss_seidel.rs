@@ -59,7 +59,11 @@ impl<'a> BlockGaussSeidel<'a> {
                 p[c] += r.0[c];
             }
         }
-        self.comm.all_reduce_sum(&mut p);
+        // Three sums from every rank, added in rank order (one collective).
+        let size = self.comm.size();
+        let mut all = vec![0.0; 3 * size];
+        self.comm.all_gather_into(&p, &vec![3; size], &mut all);
+        let p: [f64; 3] = std::array::from_fn(|c| (0..size).map(|r| all[3 * r + c]).sum());
         let e = s.emitted_power();
         self.residual = (0..3)
             .map(|c| if e.0[c] > 0.0 { p[c] / e.0[c] } else { 0.0 })

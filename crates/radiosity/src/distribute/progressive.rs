@@ -86,7 +86,10 @@ impl<'a> DistributedProgressive<'a> {
             total.0[1],
             total.0[2],
         ];
-        let all = self.comm.all_gather(&mine);
+        // Eight values from every rank: one collective per shot.
+        let size = self.comm.size();
+        let mut all = vec![0.0; 8 * size];
+        self.comm.all_gather_into(&mine, &vec![8; size], &mut all);
         let (mut win, mut win_power, mut shoot) = (u32::MAX, -1.0, Rgb::ZERO);
         let mut sum = Rgb::ZERO;
         for c in all.chunks_exact(8) {

@@ -1,0 +1,148 @@
+#!/usr/bin/env python3
+"""Strong scaling of the MPI solve (issue 16): one process, then `mpirun -np N`, per case.
+
+For each run: wall time, every rank's time per phase (form factors, solve) from its
+progress lines (`rank r/N: form_factors done in X s`), the bytes each rank sent (counted
+by the communicator: `rank r/N: sent B bytes in all, P per solver step`), its peak RSS
+(`/proc/self/status` VmHWM, printed on the same line), and whether the CSV is the single
+process's byte for byte. The single process's phase times come from its summary lines.
+Needs only the Python standard library, `mpirun`, and a feature build:
+
+    scripts/mpi-setup.sh
+    cargo build --release -p radiosity-cli --features mpi
+    python3 bench/distributed/compare.py --out results.md            # the quick cases
+    python3 bench/distributed/compare.py --full --out results.md     # + hierarchical ones
+
+Rank counts above the core count measure contention, not scaling; give `--threads` so
+that ranks × threads is the core count (the default: 1 thread per rank).
+"""
+
+import argparse
+import os
+import platform
+import re
+import subprocess
+import sys
+import tempfile
+import time
+
+MPI_ENV = {
+    "OMPI_ALLOW_RUN_AS_ROOT": "1",
+    "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
+    "OMPI_MCA_btl": "self,vader",
+    "OMPI_MCA_btl_vader_single_copy_mechanism": "none",
+    "OMPI_MCA_oob_tcp_if_include": "lo",
+    "OMPI_MCA_btl_tcp_if_include": "lo",
+}
+
+
+def cases(full):
+    quick = [
+        ("cornell-jacobi", ["builtin:cornell", "--solver", "jacobi"]),
+        ("cornell-progressive", ["builtin:cornell", "--solver", "progressive"]),
+    ]
+    slow = [
+        ("interior4-hierarchical", ["builtin:interior:4", "--solver", "hierarchical"]),
+        (
+            "cornell64k-hierarchical",
+            ["builtin:cornell", "--solver", "hierarchical", "--elements", "64000"],
+        ),
+    ]
+    return quick + (slow if full else [])
+
+
+def run(binary, ranks, args, workdir, name, threads):
+    csv = os.path.join(workdir, f"{name}-np{ranks}.csv")
+    cmd = [binary, "solve", *args, "--threads", str(threads), "--csv", csv]
+    if ranks > 1:
+        cmd = ["mpirun", "--oversubscribe", "--bind-to", "none", "-np", str(ranks), *cmd]
+    env = dict(os.environ, **MPI_ENV)
+    env.pop("RAYON_NUM_THREADS", None)
+    print("$ " + " ".join(cmd), file=sys.stderr, flush=True)
+    t = time.time()
+    p = subprocess.run(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    wall = time.time() - t
+    if p.returncode != 0:
+        sys.exit(f"{' '.join(cmd)} failed ({p.returncode}):\n{p.stderr[-4000:]}")
+    err = p.stderr
+    out = {"wall": wall, "csv": csv, "ranks": {}}
+    for m in re.finditer(r"^rank (\d+)/\d+: (\w+) done in ([0-9.]+) s", err, re.M):
+        out["ranks"].setdefault(int(m.group(1)), {})[m.group(2)] = float(m.group(3))
+    for m in re.finditer(
+        r"^rank (\d+)/\d+: sent (\d+) bytes in all, (\d+) per solver step \((\d+) steps\), "
+        r"peak RSS (.+)$",
+        err,
+        re.M,
+    ):
+        r = out["ranks"].setdefault(int(m.group(1)), {})
+        r["sent"], r["per_step"], r["steps"], r["rss"] = (
+            int(m.group(2)),
+            int(m.group(3)),
+            int(m.group(4)),
+            m.group(5),
+        )
+    if ranks == 1:
+        r = out["ranks"].setdefault(0, {})
+        for m in re.finditer(r"^\s*(\w+):\s+([0-9.]+) s, peak heap", err, re.M):
+            r[m.group(1)] = float(m.group(2))
+        m = re.search(r"^solver \S+: (\d+) steps", err, re.M)
+        r["steps"] = int(m.group(1)) if m else None
+        r["sent"], r["per_step"] = 0, 0
+    m = re.search(r"^elements: (\d+)", err, re.M)
+    out["elements"] = int(m.group(1)) if m else None
+    return out
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--binary", default="target/release/radiosity")
+    ap.add_argument("--ranks", type=int, default=2, help="the rank count to compare with 1")
+    ap.add_argument("--threads", type=int, default=1, help="threads per rank")
+    ap.add_argument("--elements", type=int, default=4000, help="Cornell box elements (quick cases)")
+    ap.add_argument("--full", action="store_true", help="also the hierarchical cases")
+    ap.add_argument("--out", help="write the Markdown report here (default: stdout)")
+    a = ap.parse_args()
+    lines = [
+        "# Distributed solve: 1 against %d ranks" % a.ranks,
+        "",
+        f"{platform.node()}, {os.cpu_count()} cores, {a.threads} thread(s) per rank, "
+        f"binary {a.binary}, {time.strftime('%Y-%m-%d %H:%M')}.",
+        "",
+        "| case | elements | ranks | wall s | form factors s (per rank) | solve s (per rank) "
+        "| steps | bytes sent per step (per rank) | peak RSS (per rank) | CSV = 1 rank's |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    with tempfile.TemporaryDirectory() as d:
+        for name, args in cases(a.full):
+            if "--elements" not in args:
+                args = [*args, "--elements", str(a.elements)]
+            base = None
+            for ranks in (1, a.ranks):
+                r = run(a.binary, ranks, args, d, name, a.threads)
+                if base is None:
+                    base = r
+                same = open(r["csv"], "rb").read() == open(base["csv"], "rb").read()
+                per = [r["ranks"][k] for k in sorted(r["ranks"])]
+                col = lambda key, fmt: " / ".join(fmt(p.get(key)) for p in per)
+                num = lambda x: "-" if x is None else f"{x:.2f}"
+                lines.append(
+                    f"| {name} | {r['elements']} | {ranks} | {r['wall']:.1f} "
+                    f"| {col('form_factors', num)} | {col('solve', num)} "
+                    f"| {per[0].get('steps')} | {col('per_step', str)} "
+                    f"| {col('rss', str)} | {'yes' if same else 'no'} |"
+                )
+    lines += [
+        "",
+        "Bytes per step are the rank's total divided by its solver steps (the one-off gathers of",
+        "row sums and the solution included); the 1-rank RSS is not printed by a plain run.",
+        "The hierarchical cases run replicated (every rank solves the whole scene): no speedup.",
+    ]
+    text = "\n".join(lines) + "\n"
+    if a.out:
+        with open(a.out, "w") as f:
+            f.write(text)
+    print(text)
+
+
+if __name__ == "__main__":
+    main()
