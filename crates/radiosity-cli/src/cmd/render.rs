@@ -184,6 +184,9 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         let mut terms = Vec::new();
         if args.bounces {
             let Some(m) = &s.outcome.matrix else {
+                if crate::dist::size() > 1 {
+                    bail!("--bounces needs the whole form factor matrix in one process, and under mpirun its rows are split over the ranks: run it without mpirun");
+                }
                 bail!("--bounces needs the form factor matrix stored (it did not fit --memory-budget)");
             };
             let system: &System = &s.outcome.system;
