@@ -21,6 +21,7 @@ import argparse
 import os
 import platform
 import re
+import resource
 import subprocess
 import sys
 import tempfile
@@ -60,14 +61,23 @@ def run(binary, ranks, args, workdir, name, threads):
     env.pop("RAYON_NUM_THREADS", None)
     print("$ " + " ".join(cmd), file=sys.stderr, flush=True)
     t = time.time()
+    cpu0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     p = subprocess.run(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    cpu1 = resource.getrusage(resource.RUSAGE_CHILDREN)
     wall = time.time() - t
     if p.returncode != 0:
         sys.exit(f"{' '.join(cmd)} failed ({p.returncode}):\n{p.stderr[-4000:]}")
     err = p.stderr
-    out = {"wall": wall, "csv": csv, "ranks": {}}
-    for m in re.finditer(r"^rank (\d+)/\d+: (\w+) done in ([0-9.]+) s", err, re.M):
-        out["ranks"].setdefault(int(m.group(1)), {})[m.group(2)] = float(m.group(3))
+    # CPU of every rank (and mpirun), reaped by mpirun and then by us.
+    cpu = (cpu1.ru_utime - cpu0.ru_utime) + (cpu1.ru_stime - cpu0.ru_stime)
+    out = {"wall": wall, "cpu": cpu, "csv": csv, "ranks": {}}
+    for m in re.finditer(
+        r"^rank (\d+)/\d+: (\w+) done in ([0-9.]+) s(?: \(CPU ([0-9.]+) s\))?", err, re.M
+    ):
+        r = out["ranks"].setdefault(int(m.group(1)), {})
+        r[m.group(2)] = float(m.group(3))
+        if m.group(4):
+            r[m.group(2) + "_cpu"] = float(m.group(4))
     for m in re.finditer(
         r"^rank (\d+)/\d+: sent (\d+) bytes in all, (\d+) per solver step \((\d+) steps\), "
         r"peak RSS (.+)$",
@@ -108,9 +118,10 @@ def main():
         f"{platform.node()}, {os.cpu_count()} cores, {a.threads} thread(s) per rank, "
         f"binary {a.binary}, {time.strftime('%Y-%m-%d %H:%M')}.",
         "",
-        "| case | elements | ranks | wall s | form factors s (per rank) | solve s (per rank) "
-        "| steps | bytes sent per step (per rank) | peak RSS (per rank) | CSV = 1 rank's |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| case | elements | ranks | wall s | CPU s (all) | form factors s (per rank) "
+        "| FF CPU s (per rank) | solve s (per rank) | steps | bytes sent per step (per rank) "
+        "| peak RSS (per rank) | CSV = 1 rank's |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     with tempfile.TemporaryDirectory() as d:
         for name, args in cases(a.full):
@@ -126,14 +137,18 @@ def main():
                 col = lambda key, fmt: " / ".join(fmt(p.get(key)) for p in per)
                 num = lambda x: "-" if x is None else f"{x:.2f}"
                 lines.append(
-                    f"| {name} | {r['elements']} | {ranks} | {r['wall']:.1f} "
-                    f"| {col('form_factors', num)} | {col('solve', num)} "
+                    f"| {name} | {r['elements']} | {ranks} | {r['wall']:.1f} | {r['cpu']:.1f} "
+                    f"| {col('form_factors', num)} | {col('form_factors_cpu', num)} "
+                    f"| {col('solve', num)} "
                     f"| {per[0].get('steps')} | {col('per_step', str)} "
                     f"| {col('rss', str)} | {'yes' if same else 'no'} |"
                 )
     lines += [
         "",
-        "Bytes per step are the rank's total divided by its solver steps (the one-off gathers of",
+        "Wall and CPU time are of the whole command (CPU: every rank's user + system time, and",
+        "mpirun's); FF CPU is a rank's process CPU time over its form factor phase (the 1-rank",
+        "run prints no rank lines, so its FF CPU is not measured: its FF wall time is close to",
+        "it with one thread). Bytes per step are the rank's total divided by its solver steps (the one-off gathers of",
         "row sums and the solution included); the 1-rank RSS is not printed by a plain run.",
         "The hierarchical cases run replicated (every rank solves the whole scene): no speedup.",
     ]

@@ -38,6 +38,17 @@ pub fn label() -> Option<String> {
     (size() > 1).then(|| format!("rank {}/{}", rank(), size()))
 }
 
+/// Print `rank r/N: text` on stderr in one write: the launcher forwards every rank's
+/// stderr, and pieces of a line written apart would interleave with other ranks' lines.
+pub fn line(text: &str) {
+    use std::io::Write;
+    let line = match label() {
+        Some(l) => format!("{l}: {text}\n"),
+        None => format!("{text}\n"),
+    };
+    let _ = std::io::stderr().lock().write_all(line.as_bytes());
+}
+
 /// Run `f` with this process's communicator ([`Single`] without MPI).
 pub fn with<R>(f: impl FnOnce(&dyn Communicator) -> R) -> R {
     COMM.with(|c| match c.borrow().as_deref() {

@@ -25,35 +25,32 @@ pub struct Reporter {
 /// [`RankLines::EVERY`], prefixed `rank r/N:`: with several ranks, what each was doing
 /// when one failed. Rank 0 shows its bars or phase lines besides.
 struct RankLines {
-    label: String,
     /// (phase total, last tenth printed, when) of the current phase.
     state: Mutex<(Option<u64>, u64, std::time::Instant)>,
     /// `RADIOSITY_TEST_ABORT=RANK:PHASE` (tests only): this rank aborts in that phase.
     abort_in: Option<String>,
+    /// The process's CPU seconds when the current phase began.
+    cpu_at_begin: Mutex<Option<f64>>,
 }
 
 impl RankLines {
     const EVERY: Duration = Duration::from_secs(1);
 
     fn new() -> Option<RankLines> {
-        let label = crate::dist::label()?;
+        crate::dist::label()?;
         let abort_in = std::env::var("RADIOSITY_TEST_ABORT").ok().and_then(|v| {
             let (r, phase) = v.split_once(':')?;
             (r.parse::<usize>().ok()? == crate::dist::rank()).then(|| phase.to_string())
         });
         Some(RankLines {
-            label,
             state: Mutex::new((None, 0, std::time::Instant::now())),
             abort_in,
+            cpu_at_begin: Mutex::new(None),
         })
     }
 
-    /// One write per line: the launcher forwards every rank's stderr, and pieces of a
-    /// line written apart would interleave with other ranks' lines.
     fn line(&self, text: &str) {
-        use std::io::Write;
-        let line = format!("{}: {text}\n", self.label);
-        let _ = std::io::stderr().lock().write_all(line.as_bytes());
+        crate::dist::line(text);
     }
 
     /// The test hook: abort (as a crashed rank would end) once in `phase`'s work.
@@ -69,6 +66,7 @@ impl RankLines {
 
     fn begin(&self, phase: Phase, total: Option<u64>) {
         *self.state.lock().unwrap() = (total, 0, std::time::Instant::now());
+        *self.cpu_at_begin.lock().unwrap() = alloc::process_cpu_seconds();
         self.line(&format!("{} started", phase.name()));
     }
 
@@ -215,8 +213,15 @@ impl Observer for Reporter {
     }
     fn end(&self, phase: Phase, elapsed: Duration) {
         if let Some(r) = &self.ranks {
+            let cpu = match (
+                *r.cpu_at_begin.lock().unwrap(),
+                alloc::process_cpu_seconds(),
+            ) {
+                (Some(a), Some(b)) => format!(" (CPU {:.2} s)", b - a),
+                _ => String::new(),
+            };
             r.line(&format!(
-                "{} done in {:.3} s, peak heap {}",
+                "{} done in {:.3} s{cpu}, peak heap {}",
                 phase.name(),
                 elapsed.as_secs_f64(),
                 human_bytes(alloc::peak() as u64)

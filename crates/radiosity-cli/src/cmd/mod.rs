@@ -231,16 +231,16 @@ pub fn solve_loaded(
     let (outcome, sent) = crate::dist::with(|comm| {
         pipeline::solve_on(&scene, &config, rep, comm).map(|o| (o, comm.bytes_sent()))
     })?;
-    if let Some(l) = crate::dist::label() {
+    if crate::dist::size() > 1 {
         // What the benchmark of the distributed solve reads (bench/distributed/).
         let steps = outcome.history.len().max(1) as u64;
-        eprintln!(
-            "{l}: sent {sent} bytes in all, {} per solver step ({} steps), peak RSS {}",
+        crate::dist::line(&format!(
+            "sent {sent} bytes in all, {} per solver step ({} steps), peak RSS {}",
             sent / steps,
             outcome.history.len(),
             crate::alloc::process_peak_rss()
                 .map_or("unknown".to_string(), crate::progress::human_bytes)
-        );
+        ));
     }
     // Under MPI, rank 0 alone goes on to print and write.
     crate::dist::end_unless_root();
