@@ -37,10 +37,13 @@ MPI_ENV = {
 }
 
 
-def cases(full):
+def cases(full, elements):
     quick = [
-        ("cornell-jacobi", ["builtin:cornell", "--solver", "jacobi"]),
-        ("cornell-progressive", ["builtin:cornell", "--solver", "progressive"]),
+        ("cornell-jacobi", ["builtin:cornell", "--solver", "jacobi", "--elements", str(elements)]),
+        (
+            "cornell-progressive",
+            ["builtin:cornell", "--solver", "progressive", "--elements", str(elements)],
+        ),
     ]
     slow = [
         ("interior4-hierarchical", ["builtin:interior:4", "--solver", "hierarchical"]),
@@ -124,9 +127,7 @@ def main():
         "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     with tempfile.TemporaryDirectory() as d:
-        for name, args in cases(a.full):
-            if "--elements" not in args:
-                args = [*args, "--elements", str(a.elements)]
+        for name, args in cases(a.full, a.elements):
             base = None
             for ranks in (1, a.ranks):
                 r = run(a.binary, ranks, args, d, name, a.threads)
@@ -143,6 +144,7 @@ def main():
                     f"| {per[0].get('steps')} | {col('per_step', str)} "
                     f"| {col('rss', str)} | {'yes' if same else 'no'} |"
                 )
+                print(lines[-1], file=sys.stderr, flush=True)
     lines += [
         "",
         "Wall and CPU time are of the whole command (CPU: every rank's user + system time, and",

@@ -97,7 +97,24 @@ pub fn fail(code: i32) -> ! {
     std::process::exit(code)
 }
 
-/// On ranks other than 0, after their share of the solve: finish MPI and exit, leaving
+/// Whether the command keeps every rank after its solve ([`keep_ranks`]).
+static KEEP: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// This command distributes more than its solve (the ray tracer's rows): its ranks stay
+/// after the solve, and it ends them itself ([`end_unless_root`]).
+pub fn keep_ranks() {
+    KEEP.store(true, std::sync::atomic::Ordering::Relaxed);
+}
+
+/// Where a command's solve (or its loading of a saved solution) is done: ranks other than
+/// 0 end here, unless the command keeps them ([`keep_ranks`]).
+pub fn after_solve() {
+    if !KEEP.load(std::sync::atomic::Ordering::Relaxed) {
+        end_unless_root();
+    }
+}
+
+/// On ranks other than 0, after their share of the work: finish MPI and exit, leaving
 /// the printing and writing to rank 0.
 pub fn end_unless_root() {
     if !is_root() {

@@ -229,9 +229,9 @@ fn a_rank_that_dies_ends_the_run_without_output() {
     assert!(dir.entries().is_empty(), "left {:?}", dir.entries());
 }
 
-/// `render` and `export` under `mpirun -np 2`: the solve is distributed and rank 0 alone
-/// writes, the same bytes as the single process writes (the solution is the same bit for
-/// bit).
+/// `render` and `export` under `mpirun -np 2`: the solve is distributed, the ray tracer
+/// traces a band of rows on each rank, and rank 0 alone writes, the same bytes as the
+/// single process writes (the solution and every pixel are the same bit for bit).
 #[test]
 fn render_and_export_under_mpirun_write_the_single_process_files() {
     let dir = TempDir::new("mpi-render");

@@ -128,6 +128,8 @@ pub fn load_saved(
             p.display()
         );
     }
+    // Nothing to solve: under MPI, rank 0 alone goes on (with the ranks it keeps).
+    crate::dist::after_solve();
     let t = Instant::now();
     let bytes = std::fs::read(path)
         .with_context(|| format!("cannot read solution file {}", path.display()))?;
@@ -152,12 +154,14 @@ pub fn load_saved(
     }
     let groups = saved.group_solutions(names.first().map_or(DEFAULT_GROUP, String::as_str));
     rep.record("load", t.elapsed());
-    eprintln!(
-        "solution: {} elements ({} / {})",
-        mesh.len(),
-        saved.method,
-        saved.solver
-    );
+    if crate::dist::is_root() {
+        eprintln!(
+            "solution: {} elements ({} / {})",
+            mesh.len(),
+            saved.method,
+            saved.solver
+        );
+    }
     Ok(Saved {
         scene,
         mesh,
@@ -242,9 +246,11 @@ pub fn solve_loaded(
                 .map_or("unknown".to_string(), crate::progress::human_bytes)
         ));
     }
-    // Under MPI, rank 0 alone goes on to print and write.
-    crate::dist::end_unless_root();
-    print_summary(&config, &outcome);
+    // Under MPI, rank 0 alone goes on to print and write (with the ranks it keeps).
+    crate::dist::after_solve();
+    if crate::dist::is_root() {
+        print_summary(&config, &outcome);
+    }
     Ok(Solved {
         desc,
         scene,

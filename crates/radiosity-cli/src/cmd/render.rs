@@ -138,6 +138,10 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         bail!("--exposure must be a finite number of EV, got {ev}");
     }
     let rep = Reporter::new(false);
+    if args.renderer == Renderer::Raytrace {
+        // Under MPI every rank traces a band of rows after the solve.
+        crate::dist::keep_ranks();
+    }
     if args.final_gather && args.renderer == Renderer::Raster {
         bail!("--final-gather needs --renderer raytrace");
     }
@@ -228,12 +232,15 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     for (cam, path, settings) in &views {
         let settings = *settings;
         let image = match &tracer {
-            Some(tr) => tr.render(
-                cam,
-                &TraceSettings::new(settings, args.edge_samples, shading)?,
-            ),
+            Some(tr) => {
+                let ts = TraceSettings::new(settings, args.edge_samples, shading)?;
+                crate::dist::with(|comm| tr.render_on(cam, &ts, comm))
+            }
             None => render(scene.geometry(), &mesh, &verts, cam, &settings),
         };
+        if !crate::dist::is_root() {
+            continue;
+        }
         let exposure = match (format, args.exposure) {
             (_, Some(ev)) => Exposure::Fixed(ev),
             (ImageFormat::Png, None) => {
@@ -263,6 +270,8 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             settings,
         ));
     }
+    // Under MPI, the other ranks have traced their rows: rank 0 alone writes.
+    crate::dist::end_unless_root();
     rep.record("render", t.elapsed());
     let (camera, _, settings) = &views[0];
     let mut bounce_files = Vec::new();

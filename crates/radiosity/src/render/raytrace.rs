@@ -708,6 +708,19 @@ impl<'a> Tracer<'a> {
 
     /// Trace the view of `camera`.
     pub fn render(&self, camera: &Camera, settings: &TraceSettings) -> Image {
+        self.render_on(camera, settings, &crate::distribute::Single)
+    }
+
+    /// [`Tracer::render`] over the ranks of `comm` (collective): each rank traces one
+    /// band of rows (rank r rows `h r / N .. h (r + 1) / N`; every pixel is seeded by its
+    /// own coordinates), and one all-gather gives every rank the whole image, the same
+    /// bits as one process's.
+    pub fn render_on(
+        &self,
+        camera: &Camera,
+        settings: &TraceSettings,
+        comm: &dyn crate::distribute::Communicator,
+    ) -> Image {
         let (w, h) = (settings.image.width, settings.image.height);
         let tx = (camera.fov_degrees.to_radians() * 0.5).tan();
         let ty = tx * h as f64 / w as f64;
@@ -743,14 +756,32 @@ impl<'a> Tracer<'a> {
                 *o = self.pixel(&view, &projected, corners, settings, px, py);
             }
         };
-        let mut pixels = vec![Rgb::ZERO; w * h];
-        #[cfg(feature = "parallel")]
-        {
-            use rayon::prelude::*;
-            pixels.par_chunks_mut(w).enumerate().for_each(row);
+        let (ranks, rank) = (comm.size(), comm.rank());
+        let band = |r: usize| h * r / ranks;
+        let (y0, y1) = (band(rank), band(rank + 1));
+        let mut pixels = vec![Rgb::ZERO; w * (y1 - y0)];
+        let row = |(k, out): (usize, &mut [Rgb])| row((y0 + k, out));
+        if w > 0 {
+            #[cfg(feature = "parallel")]
+            {
+                use rayon::prelude::*;
+                pixels.par_chunks_mut(w).enumerate().for_each(row);
+            }
+            #[cfg(not(feature = "parallel"))]
+            pixels.chunks_mut(w).enumerate().for_each(row);
         }
-        #[cfg(not(feature = "parallel"))]
-        pixels.chunks_mut(w).enumerate().for_each(row);
+        if ranks > 1 {
+            let local: Vec<f64> = pixels.iter().flat_map(|p| p.0).collect();
+            let counts: Vec<usize> = (0..ranks)
+                .map(|r| 3 * w * (band(r + 1) - band(r)))
+                .collect();
+            let mut all = vec![0.0; 3 * w * h];
+            comm.all_gather_into(&local, &counts, &mut all);
+            pixels = all
+                .chunks_exact(3)
+                .map(|c| Rgb([c[0], c[1], c[2]]))
+                .collect();
+        }
         Image {
             width: w,
             height: h,
