@@ -177,3 +177,40 @@ fn distributed_gauss_seidel_and_progressive_agree_with_the_single_process() {
         }
     }
 }
+
+/// The ray tracer's rows over 2 and 3 ranks (7 rows: bands of unequal height, one rank
+/// with a single row) give every rank the single process's image bit for bit, with the
+/// final gather.
+#[test]
+fn traced_rows_over_ranks_are_the_single_process_image() {
+    use crate::render::raytrace::{GatherSettings, Shading, TraceSettings, Tracer};
+    use crate::render::RenderSettings;
+    let scene = cornell_box();
+    let o = pipeline::solve(
+        &scene,
+        &config(SolverKind::Jacobi, hemicube(), 200),
+        &Silent,
+    )
+    .unwrap();
+    let shading = Shading::FinalGather(GatherSettings::default());
+    let tracer = Tracer::new(&scene, &o.mesh, &o.solution, shading).unwrap();
+    let cam = crate::scene::Camera::look_at(
+        Vec3::new(0.278, 0.273, -0.8),
+        Vec3::new(0.278, 0.273, 0.28),
+        Vec3::Y,
+        40.0,
+    )
+    .unwrap();
+    let ts = TraceSettings::new(RenderSettings::new(9, 7, 1).unwrap(), 16, shading).unwrap();
+    let one = tracer.render(&cam, &ts);
+    assert!(one.pixels.iter().any(|p| p.sum() > 0.0));
+    for ranks in [2, 3] {
+        let outs = run_ranks(ranks, |c| (tracer.render_on(&cam, &ts, c), c.bytes_sent()));
+        for (r, (img, sent)) in outs.into_iter().enumerate() {
+            assert_eq!(img.pixels, one.pixels, "{ranks} ranks, rank {r}");
+            // Its own band, 3 values per pixel, to every other rank.
+            let rows = 7 * (r + 1) / ranks - 7 * r / ranks;
+            assert_eq!(sent, (rows * 9 * 3 * 8 * (ranks - 1)) as u64, "rank {r}");
+        }
+    }
+}
