@@ -3,6 +3,9 @@ fmt:
     cargo fmt --all
 clippy:
     cargo clippy --workspace --all-targets
+# The MPI feature's code (needs scripts/mpi-setup.sh); CI does not run this one.
+clippy-mpi:
+    cargo clippy -p radiosity-cli --features mpi --all-targets -- -D warnings
 test:
     scripts/test
 bench:
