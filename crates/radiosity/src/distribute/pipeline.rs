@@ -49,6 +49,15 @@ pub(crate) fn solve(
     if LocalRows::bytes(largest, n) > config.memory_budget as u128 {
         if config.solver == SolverKind::Progressive {
             // Rows computed as shot, on every rank: replicated.
+            obs.note(
+                Phase::FormFactors,
+                &format!(
+                    "the form factor rows of {n} elements over {} ranks exceed the memory budget \
+                     per rank: progressive refinement computes rows as it shoots, replicated on \
+                     every rank (more ranks are no faster)",
+                    comm.size()
+                ),
+            );
             return crate::pipeline::solve_on(scene, config, obs, &super::Single);
         }
         return Err(Error::new(
