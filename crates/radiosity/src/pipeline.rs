@@ -18,6 +18,9 @@ use crate::solve::{
 };
 use std::time::{Duration, Instant};
 
+mod reuse;
+pub use reuse::{form_factor_key, prepare, FormFactorKey, Prepared};
+
 /// Everything that decides a solve. Defaults are those of the command line.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Config {
@@ -317,11 +320,43 @@ fn timed<T>(
 /// [`Outcome::groups`]. The hierarchical solver refuses more than one group; it
 /// integrates the luminaires' direct light over every element it makes.
 pub fn solve(scene: &Scene, config: &Config, obs: &dyn Observer) -> Result<Outcome> {
+    solve_inner(scene, config, obs, None)
+}
+
+/// [`solve`] with form factors computed before ([`prepare`], or a solve's
+/// [`Outcome::matrix`] with its key): no [`Phase::FormFactors`], and bit for bit the
+/// outcome of [`solve`] (see [`reuse`](self::reuse)'s notes on what may share them).
+///
+/// # Errors
+///
+/// Those of [`solve`], and [`ErrorKind::Mismatch`] when `prepared` was computed for
+/// another mesh or method than this scene and config give (its [`FormFactorKey`]
+/// differs), [`ErrorKind::InvalidConfig`] for the hierarchical solver.
+pub fn solve_with(
+    scene: &Scene,
+    config: &Config,
+    obs: &dyn Observer,
+    prepared: Prepared,
+) -> Result<Outcome> {
+    solve_inner(scene, config, obs, Some(prepared))
+}
+
+fn solve_inner(
+    scene: &Scene,
+    config: &Config,
+    obs: &dyn Observer,
+    prepared: Option<Prepared>,
+) -> Result<Outcome> {
     let mut timings = Vec::new();
     let settings = config.mesh_settings(scene);
     let mesh = timed(obs, &mut timings, Phase::Mesh, None, || {
         Mesh::build(scene.geometry(), settings)
     })?;
+    // Form factors given: checked against the mesh just built before anything else.
+    let prepared = match prepared {
+        Some(p) => Some(reuse::check(scene, config, &mesh, p)?),
+        None => None,
+    };
     if config.solver == SolverKind::Hierarchical {
         return solve_hierarchical(scene, config, obs, mesh, timings);
     }
@@ -391,7 +426,9 @@ pub fn solve(scene: &Scene, config: &Config, obs: &dyn Observer) -> Result<Outco
     let method = form_factor_method(scene, &mesh, &bvh_data.0, &bvh_data.1, config.form_factors)?;
     let ff: &dyn FormFactor = method.as_ref();
     let advance = |phase: Phase| move |d: usize| obs.advance(phase, d as u64);
-    let matrix = if fits {
+    let matrix = if let Some(m) = prepared {
+        Some(m)
+    } else if fits {
         let adv = advance(Phase::FormFactors);
         Some(timed(
             obs,
