@@ -13,6 +13,7 @@ mod config;
 mod errors;
 mod files;
 mod render;
+mod reuse;
 mod scene;
 mod solution;
 mod solver;
@@ -101,5 +102,9 @@ fn _radiosity(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(render::_png, m)?)?;
     m.add_class::<render::PyExactImage>()?;
     m.add_function(wrap_pyfunction!(viewfactors::view_factors, m)?)?;
+    m.add_class::<reuse::PyFormFactors>()?;
+    m.add_function(wrap_pyfunction!(reuse::form_factors, m)?)?;
+    m.add_function(wrap_pyfunction!(reuse::form_factor_key, m)?)?;
+    m.add_function(wrap_pyfunction!(reuse::_form_factors_from_state, m)?)?;
     Ok(())
 }

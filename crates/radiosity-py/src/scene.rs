@@ -124,6 +124,18 @@ pub fn cornell_box(py: Python<'_>) -> PyResult<PyScene> {
     PyScene::new_warned(py, data)
 }
 
+/// Three finite numbers (a tuple, list or array) as an `Rgb`.
+fn triple(value: &Bound<'_, PyAny>) -> Result<Rgb, String> {
+    let v: Vec<f64> = value
+        .extract()
+        .map_err(|_| "expected three numbers (r, g, b)".to_string())?;
+    match v.as_slice() {
+        [r, g, b] if v.iter().all(|x| x.is_finite()) => Ok(Rgb([*r, *g, *b])),
+        [_, _, _] => Err(format!("expected finite numbers, got {v:?}")),
+        _ => Err(format!("expected three numbers (r, g, b), got {}", v.len())),
+    }
+}
+
 /// Per-face RGB values: an (m, 3) array, or one (3,) triple for every face.
 fn per_face(obj: &Bound<'_, PyAny>, name: &str, m: usize, what: &str) -> PyResult<Vec<Rgb>> {
     let np = obj.py().import("numpy")?;
@@ -223,6 +235,103 @@ impl PyScene {
             }
         }
         out
+    }
+
+    /// The materials by name: for each, a dict of `reflectance` (0..1 per linear RGB
+    /// channel) and `emission` (emitted radiance, W/(m² sr)), as (r, g, b) tuples, as the
+    /// scene was given them (`with_materials` changes them).
+    #[getter]
+    fn materials<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let out = PyDict::new(py);
+        for m in &self.data.desc.materials {
+            let d = PyDict::new(py);
+            d.set_item("reflectance", PyTuple::new(py, m.reflectance.0)?)?;
+            d.set_item("emission", PyTuple::new(py, m.emission.0)?)?;
+            out.set_item(&m.name, d)?;
+        }
+        Ok(out)
+    }
+
+    /// A variant of this scene with other materials: the same geometry, cameras,
+    /// luminaires and options, and for each material named in `changes` the values given
+    /// (the others as they were). For example
+    /// `scene.with_materials({"red": {"reflectance": (0.2, 0.6, 0.2)}, "light":
+    /// {"emission": (5.0, 5.0, 5.0)}})`.
+    ///
+    /// Args:
+    ///     changes: dict of material name (as in `materials`) to a dict with
+    ///         `reflectance` and/or `emission`, each an (r, g, b) triple (reflectance
+    ///         0..1, emitted radiance in W/(m² sr)). Every material of that name changes.
+    ///
+    /// Returns:
+    ///     Scene: validated again. A warning the original scene did not have (a clamped
+    ///     reflectance) is issued as a `RadiosityWarning`.
+    ///
+    /// Raises:
+    ///     ValueError: an unknown material name or field, a value that is not three
+    ///         finite numbers; the message starts with `changes[...]`.
+    ///     RadiosityError: the variant is not a valid scene (a reflectance outside
+    ///         [0, 1], nothing emits any more).
+    fn with_materials(&self, py: Python<'_>, changes: &Bound<'_, PyDict>) -> PyResult<PyScene> {
+        let mut desc = self.data.desc.clone();
+        for (name, change) in changes.iter() {
+            let name: String = name
+                .extract()
+                .map_err(|_| errors::argument("changes", "keys must be material names (str)"))?;
+            let what = format!("changes[{name:?}]");
+            let targets: Vec<usize> = (0..desc.materials.len())
+                .filter(|&i| desc.materials[i].name == name)
+                .collect();
+            if targets.is_empty() {
+                let mut names: Vec<&str> = Vec::new();
+                for m in &self.data.desc.materials {
+                    if !names.contains(&m.name.as_str()) {
+                        names.push(&m.name);
+                    }
+                }
+                return Err(errors::argument(
+                    &what,
+                    format!(
+                        "the scene has no material of that name; it has {}",
+                        names.join(", ")
+                    ),
+                ));
+            }
+            let change = change.cast::<PyDict>().map_err(|_| {
+                errors::argument(&what, "expected a dict of 'reflectance' and/or 'emission'")
+            })?;
+            for (field, value) in change.iter() {
+                let field: String = field.extract().unwrap_or_default();
+                let rgb = triple(&value)
+                    .map_err(|m| errors::argument(&format!("{what}[{field:?}]"), m))?;
+                for &i in &targets {
+                    match field.as_str() {
+                        "reflectance" => desc.materials[i].reflectance = rgb,
+                        "emission" => desc.materials[i].emission = rgb,
+                        _ => {
+                            return Err(errors::argument(
+                                &what,
+                                format!(
+                                    "unknown field {field:?}; expected 'reflectance' or 'emission'"
+                                ),
+                            ))
+                        }
+                    }
+                }
+            }
+        }
+        let options = self.data.options.clone();
+        let data = py.detach(|| build(desc, options, None))?;
+        let known = self.data.scene.warnings();
+        let category = py.get_type::<RadiosityWarning>();
+        for w in data.scene.warnings().iter().filter(|w| !known.contains(w)) {
+            let text = std::ffi::CString::new(w.to_string().replace('\0', " "))
+                .unwrap_or_else(|_| c"warning".to_owned());
+            PyErr::warn(py, category.as_any(), &text, 2)?;
+        }
+        Ok(PyScene {
+            data: Arc::new(data),
+        })
     }
 
     /// Emitted power, W per linear RGB channel: (3,) float.

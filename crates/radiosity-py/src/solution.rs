@@ -596,6 +596,10 @@ pub fn load_solution(py: Python<'_>, path: PathBuf) -> PyResult<PySolution> {
 ///     memory_budget: GiB the dense form factor matrix may use (default 4).
 ///     hr_threshold: Hierarchical solver's refinement threshold, W/m² (default 0.001 ×
 ///         the mean emitted exitance).
+///     precomputed: A `FormFactors` from `form_factors(...)` for a scene that meshes the
+///         same way (its `key` equals `form_factor_key` of this scene and these
+///         settings): used instead of computing F, with the same result bit for bit
+///         (form factors of another mesh raise RadiosityError). Default None: compute F.
 ///
 /// Returns:
 ///     Solution.
@@ -605,7 +609,7 @@ pub fn load_solution(py: Python<'_>, path: PathBuf) -> PyResult<PySolution> {
 #[pyo3(signature = (scene, elements = None, form_factors = None, solver = None, tolerance = None,
     threads = None, progress = None, *, max_element_size = None, hemicube_res = None,
     hemicubes_per_axis = None, near_field = None, rays_per_pair = None, seed = None,
-    max_iterations = None, memory_budget = None, hr_threshold = None))]
+    max_iterations = None, memory_budget = None, hr_threshold = None, precomputed = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn solve(
     py: Python<'_>,
@@ -625,6 +629,7 @@ pub fn solve(
     max_iterations: Option<i64>,
     memory_budget: Option<f64>,
     hr_threshold: Option<f64>,
+    precomputed: Option<&crate::reuse::PyFormFactors>,
 ) -> PyResult<PySolution> {
     if let Some(p) = &progress {
         if !p.bind(py).is_callable() {
@@ -651,10 +656,16 @@ pub fn solve(
     };
     let pool = Pool::new(threads)?;
     let data = scene.data.clone();
+    let prepared = precomputed.map(|p| p.prepared.clone());
     let solved = work::run(py, pool, progress, move |watch| {
         let start = Instant::now();
         let config = solve_config(&args, &data.scene, &data.options)?;
-        let o = radiosity::pipeline::solve(&data.scene, &config, watch).map_err(errors::lib)?;
+        let o = match prepared {
+            // The matrix is copied: the solve owns (and may transpose) its F.
+            Some(p) => radiosity::pipeline::solve_with(&data.scene, &config, watch, (*p).clone()),
+            None => radiosity::pipeline::solve(&data.scene, &config, watch),
+        }
+        .map_err(errors::lib)?;
         let report = SolutionData::report_of(
             &data,
             &config,

@@ -51,7 +51,8 @@ def params(fn):
     "name",
     ["load", "cornell_box", "solve", "load_solution", "render", "view_factors",
      "Scene.from_arrays", "Solution.summary", "Solution.save", "Solver.__init__",
-     "Solver.step", "Solver.solution"],
+     "Solver.step", "Solver.solution", "form_factors", "form_factor_key",
+     "Scene.with_materials"],
 )
 def test_stubs_match_the_extension(name):
     """Each stub lists the parameters the extension takes, in order."""

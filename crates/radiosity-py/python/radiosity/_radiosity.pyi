@@ -52,6 +52,26 @@ class Scene:
     def warnings(self) -> list[str]: ...
     @property
     def options(self) -> dict[str, Any]: ...
+    @property
+    def materials(self) -> dict[str, dict[str, Tuple[float, float, float]]]:
+        """name -> {"reflectance": (r, g, b) 0..1, "emission": (r, g, b) W/(m² sr)}."""
+    def with_materials(
+        self, changes: Dict[str, Dict[str, Sequence[float]]]
+    ) -> Scene:
+        """A variant: the named materials' reflectance and/or emission changed."""
+    def __reduce__(self) -> Tuple[Any, ...]: ...
+
+class FormFactors:
+    """A form factor matrix and the key of the mesh and method it was computed for."""
+
+    @property
+    def key(self) -> str:
+        """"ELEMENTS-FINGERPRINT", as form_factor_key gives it."""
+    @property
+    def elements(self) -> int: ...
+    @property
+    def matrix(self) -> npt.NDArray[np.float32]:
+        """(n, n) F_ij, a copy."""
     def __reduce__(self) -> Tuple[Any, ...]: ...
 
 class Solution:
@@ -186,9 +206,51 @@ def solve(
     max_iterations: Optional[int] = None,
     memory_budget: Optional[float] = None,
     hr_threshold: Optional[float] = None,
+    precomputed: Optional[FormFactors] = None,
 ) -> Solution:
     """Mesh, form factors, solve: `radiosity solve`. max_element_size in m,
-    memory_budget in GiB, hr_threshold in W/m²."""
+    memory_budget in GiB, hr_threshold in W/m²; precomputed: form factors of the same
+    mesh (form_factors), used instead of computing them."""
+
+def form_factors(
+    scene: Scene,
+    elements: Optional[int] = None,
+    form_factors: Optional[str] = None,
+    solver: Optional[str] = None,
+    tolerance: Optional[float] = None,
+    threads: Optional[int] = None,
+    *,
+    max_element_size: Optional[float] = None,
+    hemicube_res: Optional[int] = None,
+    hemicubes_per_axis: Optional[int] = None,
+    near_field: Optional[float] = None,
+    rays_per_pair: Optional[int] = None,
+    seed: Optional[int] = None,
+    max_iterations: Optional[int] = None,
+    memory_budget: Optional[float] = None,
+    hr_threshold: Optional[float] = None,
+) -> FormFactors:
+    """Mesh and compute F without solving; solve's arguments."""
+
+def form_factor_key(
+    scene: Scene,
+    elements: Optional[int] = None,
+    form_factors: Optional[str] = None,
+    solver: Optional[str] = None,
+    tolerance: Optional[float] = None,
+    threads: Optional[int] = None,
+    *,
+    max_element_size: Optional[float] = None,
+    hemicube_res: Optional[int] = None,
+    hemicubes_per_axis: Optional[int] = None,
+    near_field: Optional[float] = None,
+    rays_per_pair: Optional[int] = None,
+    seed: Optional[int] = None,
+    max_iterations: Optional[int] = None,
+    memory_budget: Optional[float] = None,
+    hr_threshold: Optional[float] = None,
+) -> str:
+    """The key of the mesh and method a solve uses ("ELEMENTS-FINGERPRINT"); meshes only."""
 
 def load_solution(path: Union[str, os.PathLike[str]]) -> Solution: ...
 def render(
@@ -229,6 +291,7 @@ def view_factors(
 
 def _defaults() -> dict[str, Any]: ...
 def _scene_from_state(state: bytes) -> Scene: ...
+def _form_factors_from_state(elements: int, fingerprint: int, matrix: bytes) -> FormFactors: ...
 def _solution_from_state(saved: bytes, report: Optional[Tuple[str, Sequence[float]]] = None) -> Solution: ...
 def _png(
     pixels: _ArrayLike,
