@@ -11,10 +11,13 @@ and gets numpy arrays back::
 Units: lengths in metres, radiosity, irradiance and emitted exitance in W/m², radiance
 in W/(m² sr), power in W, reflectance 0..1 per linear RGB channel. Every argument left
 out takes the command line's default; ``DEFAULTS`` lists them. Long work releases the
-GIL and stops on Ctrl-C. See docs/python.md.
+GIL and stops on Ctrl-C. Many variants of one scene share their form factors
+(``form_factors``, ``Variant``) and run on a dask cluster with
+``radiosity.distributed.solve_variants``. See docs/python.md.
 """
 
 from ._radiosity import (
+    FormFactors,
     Progress,
     RadiosityError,
     RadiosityWarning,
@@ -24,6 +27,8 @@ from ._radiosity import (
     __version__,
     _defaults,
     cornell_box,
+    form_factor_key,
+    form_factors,
     load,
     load_solution,
     render,
@@ -31,6 +36,7 @@ from ._radiosity import (
     view_factors,
 )
 from ._image import Image
+from ._variant import Variant
 
 #: The default of every optional argument, as the command line has them (read from the
 #: engine, so they cannot differ): element count, tolerance, image size, ...
@@ -38,6 +44,7 @@ DEFAULTS = _defaults()
 
 __all__ = [
     "DEFAULTS",
+    "FormFactors",
     "Image",
     "Progress",
     "RadiosityError",
@@ -45,8 +52,11 @@ __all__ = [
     "Scene",
     "Solution",
     "Solver",
+    "Variant",
     "__version__",
     "cornell_box",
+    "form_factor_key",
+    "form_factors",
     "load",
     "load_solution",
     "render",
