@@ -213,8 +213,8 @@ pub(super) fn check(
             format!(
                 "these form factors were computed for another mesh or method (key {}) than \
                  this scene and settings give (key {key}, {} elements): the geometry, the \
-                 meshing or form factor settings differ, or the emission does (it grades the \
-                 default mesh); compute form factors for this scene",
+                 meshing or form factor settings differ, or a reflectance or emission does \
+                 (they grade the default mesh); compute form factors for this scene",
                 prepared.key,
                 mesh.len()
             ),
