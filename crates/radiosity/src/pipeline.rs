@@ -11,6 +11,7 @@ use crate::formfactor::nearfield::NearField;
 use crate::formfactor::raycast::RayCast;
 use crate::formfactor::{FormFactor, FormFactorMatrix, FormFactorStats, Method};
 use crate::geometry::{ElementId, Mesh, MeshSettings};
+use crate::math::Rgb;
 use crate::scene::Scene;
 use crate::solve::{
     energy_balance, make_solver, run, EnergyBalance, Progress, Solution, SolverKind, StopCriteria,
@@ -399,49 +400,12 @@ fn solve_inner(
         let (tris, face) = scene.triangles();
         (Bvh::build(&tris), face)
     });
-    // One system per light group (radiosity is linear in emission), each with its
-    // luminaires' direct light as the first bounce: e_i + ρ_i E_direct,i.
     let shadows = crate::photometry::direct::Shadows {
         bvh: &bvh_data.0,
         tri_face: &bvh_data.1,
     };
     let group_names = scene.light_groups();
-    let build_groups = || {
-        let mut groups: Vec<(System, Vec<crate::math::Rgb>)> = Vec::new();
-        if group_names.len() > 1 {
-            for g in &group_names {
-                let only = scene.only_group(g);
-                let mut sys = System::new(&only, &mesh);
-                let direct = crate::photometry::direct::element_irradiance(&only, &mesh, shadows);
-                for (i, d) in direct.iter().enumerate() {
-                    sys.emission[i] += sys.reflectance[i].mul_rgb(*d);
-                }
-                groups.push((sys, direct));
-            }
-        } else {
-            let mut sys = system.clone();
-            let direct = crate::photometry::direct::element_irradiance(scene, &mesh, shadows);
-            for (i, d) in direct.iter().enumerate() {
-                sys.emission[i] += sys.reflectance[i].mul_rgb(*d);
-            }
-            groups.push((sys, direct));
-        }
-        groups
-    };
-    // The luminaires' direct light on the elements is timed as its own phase.
-    let groups = if scene.luminaires().is_empty() {
-        build_groups()
-    } else {
-        timed(obs, &mut timings, Phase::Direct, None, build_groups)
-    };
-    let mut direct = vec![crate::math::Rgb::ZERO; n];
-    system.emission.fill(crate::math::Rgb::ZERO);
-    for (sys, d) in &groups {
-        for i in 0..n {
-            direct[i] += d[i];
-            system.emission[i] += sys.emission[i];
-        }
-    }
+    let (groups, direct) = group_systems(scene, &mesh, shadows, obs, &mut timings, &mut system);
     let method = form_factor_method(scene, &mesh, &bvh_data.0, &bvh_data.1, config.form_factors)?;
     let ff: &dyn FormFactor = method.as_ref();
     let advance = |phase: Phase| move |d: usize| obs.advance(phase, d as u64);
@@ -508,27 +472,7 @@ fn solve_inner(
     };
     let energy = energy_balance(&system, &solution, &row_sums);
     let (solution, energy) = add_direct(&system, solution, energy, &direct);
-    let groups = if group_names.len() > 1 {
-        group_names
-            .into_iter()
-            .zip(group_solutions)
-            .zip(&groups)
-            .map(|((name, mut solution), (_, d))| {
-                for (h, d) in solution.irradiance.iter_mut().zip(d) {
-                    *h += *d;
-                }
-                GroupSolution { name, solution }
-            })
-            .collect()
-    } else {
-        group_names
-            .into_iter()
-            .map(|name| GroupSolution {
-                name,
-                solution: solution.clone(),
-            })
-            .collect()
-    };
+    let groups = group_outcomes(group_names, group_solutions, &groups, &solution);
     let self_check = crate::selfcheck::check_with_emission(
         scene,
         &mesh,
@@ -557,6 +501,87 @@ fn solve_inner(
         hierarchy: None,
         groups,
     })
+}
+
+/// One system per light group (radiosity is linear in emission), each with its
+/// luminaires' direct light as the first bounce, `e_i + ρ_i E_direct,i`, and that direct
+/// irradiance (W/m² per element); one group for a scene of one. `system`'s emission
+/// becomes the groups' sum, and the sum of their direct irradiance is returned beside
+/// them. The direct light is timed as its own phase where the scene has luminaires.
+/// Shared by the single-process and the distributed solve.
+pub(crate) fn group_systems(
+    scene: &Scene,
+    mesh: &Mesh,
+    shadows: crate::photometry::direct::Shadows<'_>,
+    obs: &dyn Observer,
+    timings: &mut Vec<(Phase, Duration)>,
+    system: &mut System,
+) -> (Vec<(System, Vec<Rgb>)>, Vec<Rgb>) {
+    let names = scene.light_groups();
+    let build = || {
+        let with_direct = |s: &Scene| {
+            let mut sys = System::new(s, mesh);
+            let direct = crate::photometry::direct::element_irradiance(s, mesh, shadows);
+            for (i, d) in direct.iter().enumerate() {
+                sys.emission[i] += sys.reflectance[i].mul_rgb(*d);
+            }
+            (sys, direct)
+        };
+        if names.len() > 1 {
+            names
+                .iter()
+                .map(|g| with_direct(&scene.only_group(g)))
+                .collect::<Vec<_>>()
+        } else {
+            vec![with_direct(scene)]
+        }
+    };
+    let groups = if scene.luminaires().is_empty() {
+        build()
+    } else {
+        timed(obs, timings, Phase::Direct, None, build)
+    };
+    let n = mesh.len();
+    let mut direct = vec![Rgb::ZERO; n];
+    system.emission.fill(Rgb::ZERO);
+    for (sys, d) in &groups {
+        for i in 0..n {
+            direct[i] += d[i];
+            system.emission[i] += sys.emission[i];
+        }
+    }
+    (groups, direct)
+}
+
+/// The outcome's per-group solutions: each group's solve with its direct irradiance
+/// added, or, for a scene of one group, the whole `solution` under its name.
+pub(crate) fn group_outcomes(
+    names: Vec<String>,
+    solutions: Vec<Solution>,
+    groups: &[(System, Vec<Rgb>)],
+    solution: &Solution,
+) -> Vec<GroupSolution> {
+    if names.len() > 1 {
+        names
+            .into_iter()
+            .zip(solutions)
+            .zip(groups)
+            .map(|((name, mut solution), (_, d))| {
+                for (h, d) in solution.irradiance.iter_mut().zip(d) {
+                    *h += *d;
+                }
+                GroupSolution { name, solution }
+            })
+            .collect()
+    } else {
+        names
+            .into_iter()
+            .map(|name| GroupSolution {
+                name,
+                solution: solution.clone(),
+            })
+            .collect()
+    }
 }
 
 /// The form factor method `method` over `mesh`, with its near field, as [`solve`] uses

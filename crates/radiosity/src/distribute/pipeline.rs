@@ -8,10 +8,9 @@ use crate::accel::Bvh;
 use crate::error::{Error, ErrorKind, Result};
 use crate::formfactor::{FormFactor, FormFactorStats, Method};
 use crate::geometry::{Mesh, MeshSettings};
-use crate::math::Rgb;
 use crate::pipeline::{
-    add_direct, form_factor_method, sum_solutions, timed, Config, GroupSolution, Observer, Outcome,
-    Phase,
+    add_direct, form_factor_method, group_outcomes, group_systems, sum_solutions, timed, Config,
+    Observer, Outcome, Phase,
 };
 use crate::scene::Scene;
 use crate::solve::{energy_balance, run, SolverKind, System};
@@ -84,37 +83,7 @@ pub(crate) fn solve(
         tri_face: &tri_face,
     };
     let group_names = scene.light_groups();
-    let build_groups = || {
-        let with_direct = |s: &Scene| {
-            let mut sys = System::new(s, &mesh);
-            let direct = crate::photometry::direct::element_irradiance(s, &mesh, shadows);
-            for (i, d) in direct.iter().enumerate() {
-                sys.emission[i] += sys.reflectance[i].mul_rgb(*d);
-            }
-            (sys, direct)
-        };
-        if group_names.len() > 1 {
-            group_names
-                .iter()
-                .map(|g| with_direct(&scene.only_group(g)))
-                .collect::<Vec<_>>()
-        } else {
-            vec![with_direct(scene)]
-        }
-    };
-    let groups = if scene.luminaires().is_empty() {
-        build_groups()
-    } else {
-        timed(obs, &mut timings, Phase::Direct, None, build_groups)
-    };
-    let mut direct = vec![Rgb::ZERO; n];
-    system.emission.fill(Rgb::ZERO);
-    for (sys, d) in &groups {
-        for i in 0..n {
-            direct[i] += d[i];
-            system.emission[i] += sys.emission[i];
-        }
-    }
+    let (groups, direct) = group_systems(scene, &mesh, shadows, obs, &mut timings, &mut system);
     let method = form_factor_method(scene, &mesh, &bvh, &tri_face, config.form_factors)?;
     let ff: &dyn FormFactor = method.as_ref();
     let adv = |d: usize| obs.advance(Phase::FormFactors, d as u64);
@@ -160,27 +129,7 @@ pub(crate) fn solve(
     drop(rows);
     let energy = energy_balance(&system, &solution, &row_sums);
     let (solution, energy) = add_direct(&system, solution, energy, &direct);
-    let groups = if group_names.len() > 1 {
-        group_names
-            .into_iter()
-            .zip(group_solutions)
-            .zip(&groups)
-            .map(|((name, mut solution), (_, d))| {
-                for (h, d) in solution.irradiance.iter_mut().zip(d) {
-                    *h += *d;
-                }
-                GroupSolution { name, solution }
-            })
-            .collect()
-    } else {
-        group_names
-            .into_iter()
-            .map(|name| GroupSolution {
-                name,
-                solution: solution.clone(),
-            })
-            .collect()
-    };
+    let groups = group_outcomes(group_names, group_solutions, &groups, &solution);
     let self_check = crate::selfcheck::check_with_emission(
         scene,
         &mesh,
