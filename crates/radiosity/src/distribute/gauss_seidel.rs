@@ -6,7 +6,7 @@
 //! rows' terms; those sums are added in rank order, so the sweep it stops at may differ
 //! from the single process's, and the answer agrees with it within the tolerance.
 
-use super::{gather_rgb, Communicator, LocalRows, Partition};
+use super::{gather_rgb, gathered_solution, Communicator, LocalRows, Partition};
 use crate::math::Rgb;
 use crate::solve::{row_dot, Progress, Solution, Solver, System};
 
@@ -100,19 +100,7 @@ impl Solver for BlockGaussSeidel<'_> {
     }
     /// Collective: every rank must call it.
     fn solution(&self) -> Solution {
-        let mut irradiance = vec![Rgb::ZERO; self.system.len()];
-        let mut scratch = Vec::new();
-        gather_rgb(
-            self.comm,
-            self.partition,
-            &self.g,
-            &mut irradiance,
-            &mut scratch,
-        );
-        Solution {
-            radiosity: self.b.clone(),
-            irradiance,
-        }
+        gathered_solution(self.comm, self.partition, &self.b, &self.g)
     }
     fn residual(&self) -> f64 {
         self.residual

@@ -8,7 +8,7 @@
 //! element order, as the single process does. Its numbers, and the sweep it stops at, are
 //! the single process's at any rank count.
 
-use super::{gather_rgb, Communicator, LocalRows, Partition};
+use super::{gather_rgb, gathered_solution, Communicator, LocalRows, Partition};
 use crate::math::Rgb;
 use crate::solve::{Progress, Solution, Solver, System};
 
@@ -103,19 +103,7 @@ impl Solver for DistributedJacobi<'_> {
     /// Collective (gathers the irradiance of every rank's rows), unlike the single
     /// process solvers' `solution`: every rank must call it.
     fn solution(&self) -> Solution {
-        let mut irradiance = vec![Rgb::ZERO; self.system.len()];
-        let mut scratch = Vec::new();
-        gather_rgb(
-            self.comm,
-            self.partition,
-            &self.g,
-            &mut irradiance,
-            &mut scratch,
-        );
-        Solution {
-            radiosity: self.b.clone(),
-            irradiance,
-        }
+        gathered_solution(self.comm, self.partition, &self.b, &self.g)
     }
     fn residual(&self) -> f64 {
         self.residual

@@ -211,6 +211,23 @@ pub fn gather_rgb(
     }
 }
 
+/// The whole solution from every rank's radiosity `b` (already whole on each rank) and
+/// its own receivers' irradiance `g_owned`: a collective, every rank must call it.
+pub(crate) fn gathered_solution(
+    comm: &dyn Communicator,
+    partition: &Partition,
+    b: &[Rgb],
+    g_owned: &[Rgb],
+) -> crate::solve::Solution {
+    let mut irradiance = vec![Rgb::ZERO; b.len()];
+    let mut scratch = Vec::new();
+    gather_rgb(comm, partition, g_owned, &mut irradiance, &mut scratch);
+    crate::solve::Solution {
+        radiosity: b.to_vec(),
+        irradiance,
+    }
+}
+
 /// All-gather one value per owned element into a per-element vector.
 pub fn gather_f64(comm: &dyn Communicator, partition: &Partition, local: &[f64]) -> Vec<f64> {
     let mut flat = vec![0.0; partition.order.len()];
