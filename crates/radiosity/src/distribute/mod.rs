@@ -263,24 +263,12 @@ impl LocalRows {
         progress: &(dyn Fn(usize) + Sync),
     ) -> LocalRows {
         let mut data = vec![0.0f32; elements.len() * n];
-        let done = std::sync::atomic::AtomicUsize::new(0);
-        let work = |(k, row): (usize, &mut [f32])| {
-            ff.row_as_stored(ElementId(elements[k]), row);
-            let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-            progress(d);
-        };
-        if n > 0 {
-            #[cfg(feature = "parallel")]
-            {
-                use rayon::prelude::*;
-                data.par_chunks_mut(n)
-                    .enumerate()
-                    .panic_fuse()
-                    .for_each(work);
-            }
-            #[cfg(not(feature = "parallel"))]
-            data.chunks_mut(n).enumerate().for_each(work);
-        }
+        crate::formfactor::fill_rows(
+            &mut data,
+            n,
+            |k, row| ff.row_as_stored(ElementId(elements[k]), row),
+            progress,
+        );
         LocalRows {
             elements: elements.to_vec(),
             n,

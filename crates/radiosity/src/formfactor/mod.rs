@@ -96,6 +96,41 @@ pub struct FormFactorMatrix {
     data: Vec<f32>,
 }
 
+/// Fill `data` (rows of length `n`, row-major) by `row(k, row_k)` for every row k, in
+/// parallel behind the `parallel` feature; `progress(rows_done)` after every row, from
+/// worker threads. Each row is computed alone, so the result does not depend on the
+/// thread count. Shared by the dense matrix and a rank's own rows
+/// ([`crate::distribute::LocalRows`]).
+pub(crate) fn fill_rows(
+    data: &mut [f32],
+    n: usize,
+    row: impl Fn(usize, &mut [f32]) + Sync,
+    progress: &(dyn Fn(usize) + Sync),
+) {
+    if n == 0 {
+        return;
+    }
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let work = |(k, r): (usize, &mut [f32])| {
+        row(k, r);
+        let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        progress(d);
+    };
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        // A panic in a row (or a front end's cancellation unwinding from `progress`)
+        // stops the other rows at once rather than after each remaining piece of the
+        // split has started.
+        data.par_chunks_mut(n)
+            .enumerate()
+            .panic_fuse()
+            .for_each(work);
+    }
+    #[cfg(not(feature = "parallel"))]
+    data.chunks_mut(n).enumerate().for_each(work);
+}
+
 impl FormFactorMatrix {
     /// Bytes a dense matrix of `n` elements needs.
     pub fn bytes(n: usize) -> u128 {
@@ -126,32 +161,19 @@ impl FormFactorMatrix {
             ));
         }
         let mut data = vec![0.0f32; n * n];
-        let done = std::sync::atomic::AtomicUsize::new(0);
         let areas = ff.reciprocal_areas();
-        let work = |(i, row): (usize, &mut [f32])| {
-            if areas.is_some() {
-                ff.row_upper(ElementId(i as u32), row);
-            } else {
-                ff.row(ElementId(i as u32), row);
-            }
-            let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-            progress(d);
-        };
-        if n > 0 {
-            #[cfg(feature = "parallel")]
-            {
-                use rayon::prelude::*;
-                // A panic in a row (or a front end's cancellation unwinding from
-                // `progress`) stops the other rows at once rather than after each
-                // remaining piece of the split has started.
-                data.par_chunks_mut(n)
-                    .enumerate()
-                    .panic_fuse()
-                    .for_each(work);
-            }
-            #[cfg(not(feature = "parallel"))]
-            data.chunks_mut(n).enumerate().for_each(work);
-        }
+        fill_rows(
+            &mut data,
+            n,
+            |i, row| {
+                if areas.is_some() {
+                    ff.row_upper(ElementId(i as u32), row);
+                } else {
+                    ff.row(ElementId(i as u32), row);
+                }
+            },
+            progress,
+        );
         if let Some(a) = areas {
             // Lower triangle by reciprocity: F_ij = F_ji A_j / A_i (tiled for the cache).
             const T: usize = 64;
