@@ -5,7 +5,7 @@ clippy:
     cargo clippy --workspace --all-targets
 # The MPI feature's code (needs scripts/mpi-setup.sh); CI does not run this one.
 clippy-mpi:
-    cargo clippy -p radiosity-cli --features mpi --all-targets -- -D warnings
+    cargo clippy --workspace --all-targets --features radiosity-cli/mpi --locked -- -D warnings
 test:
     scripts/test
 bench:

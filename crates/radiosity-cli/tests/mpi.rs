@@ -3,7 +3,7 @@
 //! that dies ends the run without output. OpenMPI on this one machine, loopback only,
 //! allowed to run as root (CI does), oversubscribed (3 ranks on 2 cores).
 //!
-//! Run with `cargo test -p radiosity-cli --features mpi --test mpi` after
+//! Run with `cargo test --workspace --features radiosity-cli/mpi --test mpi` after
 //! `scripts/mpi-setup.sh`.
 
 #![cfg(feature = "mpi")]
