@@ -3,7 +3,7 @@ fmt:
     cargo fmt --all
 clippy:
     cargo clippy --workspace --all-targets
-# The MPI feature's code (needs scripts/mpi-setup.sh); CI does not run this one.
+# The MPI feature's code (needs scripts/mpi-setup.sh); .ci/run runs it after the tests.
 clippy-mpi:
     cargo clippy --workspace --all-targets --features radiosity-cli/mpi --locked -- -D warnings
 test:
