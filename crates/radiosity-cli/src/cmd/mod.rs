@@ -232,16 +232,16 @@ pub fn solve_loaded(
             );
         }
     }
-    if crate::dist::size() > 1 && crate::dist::is_root() {
-        use radiosity::solve::SolverKind;
-        if matches!(config.solver, SolverKind::Hierarchical | SolverKind::Series) {
-            eprintln!(
-                "note: the {} solver runs replicated under mpirun: every rank solves the whole \
-                 scene, so more ranks are no faster (jacobi, gauss-seidel and progressive are \
-                 distributed; docs/distributed.md)",
-                config.solver.name()
-            );
-        }
+    if crate::dist::size() > 1
+        && crate::dist::is_root()
+        && !radiosity::distribute::distributes(config.solver)
+    {
+        eprintln!(
+            "note: the {} solver runs replicated under mpirun: every rank solves the whole \
+             scene, so more ranks are no faster (jacobi, gauss-seidel and progressive are \
+             distributed; docs/distributed.md)",
+            config.solver.name()
+        );
     }
     let (outcome, sent) = crate::dist::with(|comm| {
         pipeline::solve_on(&scene, &config, rep, comm).map(|o| (o, comm.bytes_sent()))

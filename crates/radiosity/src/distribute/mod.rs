@@ -27,6 +27,7 @@
 pub mod gauss_seidel;
 pub mod jacobi;
 pub(crate) mod pipeline;
+pub use pipeline::distributes;
 pub mod progressive;
 pub mod threads;
 

@@ -15,8 +15,9 @@ use crate::pipeline::{
 use crate::scene::Scene;
 use crate::solve::{energy_balance, run, SolverKind, System};
 
-/// Whether `solver` is split over ranks (the others run replicated).
-pub(crate) fn distributes(solver: SolverKind) -> bool {
+/// Whether `solver` is split over ranks (the others run replicated: every rank solves
+/// the whole scene).
+pub fn distributes(solver: SolverKind) -> bool {
     matches!(
         solver,
         SolverKind::Jacobi | SolverKind::GaussSeidel | SolverKind::Progressive
