@@ -152,7 +152,8 @@ fn radiosity_difference(a: &std::path::Path, b: &std::path::Path) -> f64 {
 /// Gauss–Seidel (block Jacobi between ranks) and progressive refinement (shooter chosen
 /// across ranks) under `mpirun -np 2` agree with the single process within a few times
 /// the solver tolerance, where one sweep or shot alone is far off; the hierarchical
-/// solver, which runs replicated, gives the single process's CSV exactly.
+/// solver, whose link factors are split over the ranks (its tree and sweeps replicated),
+/// gives the single process's CSV exactly under `-np 2` and `-np 3`.
 #[test]
 fn gauss_seidel_progressive_and_hierarchical_agree_with_one_process() {
     let dir = TempDir::new("mpi-agree");
@@ -201,7 +202,9 @@ fn gauss_seidel_progressive_and_hierarchical_agree_with_one_process() {
     };
     radiosity(&dir, &args("h-one.csv")).assert_ok();
     mpirun(&dir, 2, &args("h-two.csv"), &[]).assert_ok();
+    mpirun(&dir, 3, &args("h-three.csv"), &[]).assert_ok();
     assert!(dir.read("h-one.csv") == dir.read("h-two.csv"));
+    assert!(dir.read("h-one.csv") == dir.read("h-three.csv"));
 }
 
 /// A rank that dies mid-run ends the whole run: a non-zero exit, mpirun's message naming

@@ -329,18 +329,23 @@ pub fn solve(scene: &Scene, config: &Config, obs: &dyn Observer) -> Result<Outco
 
 /// [`solve`] on the ranks of `comm`, each calling it alike: with more than one rank, the
 /// form factor rows and the Jacobi, Gauss–Seidel and progressive solves are split over
-/// them ([`crate::distribute`]); every rank returns the whole outcome. The hierarchical
-/// solver and the Neumann series run replicated (every rank solves the whole scene).
+/// them ([`crate::distribute`]), and so are the hierarchical solver's link factors
+/// ([`Hierarchical::step_on`](crate::solve::hierarchical::Hierarchical::step_on): its
+/// tree, links and sweeps are replicated); every rank returns the whole outcome. The
+/// Neumann series runs replicated (every rank solves the whole scene).
 pub fn solve_on(
     scene: &Scene,
     config: &Config,
     obs: &dyn Observer,
     comm: &dyn crate::distribute::Communicator,
 ) -> Result<Outcome> {
-    if comm.size() > 1 && crate::distribute::pipeline::distributes(config.solver) {
+    if comm.size() > 1
+        && config.solver != SolverKind::Hierarchical
+        && crate::distribute::pipeline::distributes(config.solver)
+    {
         return crate::distribute::pipeline::solve(scene, config, obs, comm);
     }
-    solve_inner(scene, config, obs, None)
+    solve_inner(scene, config, obs, None, comm)
 }
 
 /// [`solve`] with form factors computed before ([`prepare`], or a solve's
@@ -358,7 +363,13 @@ pub fn solve_with(
     obs: &dyn Observer,
     prepared: Prepared,
 ) -> Result<Outcome> {
-    solve_inner(scene, config, obs, Some(prepared))
+    solve_inner(
+        scene,
+        config,
+        obs,
+        Some(prepared),
+        &crate::distribute::Single,
+    )
 }
 
 fn solve_inner(
@@ -366,6 +377,7 @@ fn solve_inner(
     config: &Config,
     obs: &dyn Observer,
     prepared: Option<Prepared>,
+    comm: &dyn crate::distribute::Communicator,
 ) -> Result<Outcome> {
     let mut timings = Vec::new();
     let settings = config.mesh_settings(scene);
@@ -378,7 +390,7 @@ fn solve_inner(
         None => None,
     };
     if config.solver == SolverKind::Hierarchical {
-        return solve_hierarchical(scene, config, obs, mesh, timings);
+        return solve_hierarchical(scene, config, obs, mesh, timings, comm);
     }
     let n = mesh.len();
     let fits = FormFactorMatrix::bytes(n) <= config.memory_budget as u128;
@@ -656,6 +668,7 @@ fn solve_hierarchical(
     obs: &dyn Observer,
     mesh: Mesh,
     mut timings: Vec<(Phase, Duration)>,
+    comm: &dyn crate::distribute::Communicator,
 ) -> Result<Outcome> {
     use crate::solve::hierarchical::{Hierarchical, HierarchicalConfig};
     let group_names = scene.light_groups();
@@ -689,7 +702,7 @@ fn solve_hierarchical(
     }
     let max_steps = config.stop.max_iterations.unwrap_or(10_000);
     let (hr, history) = timed(obs, &mut timings, Phase::Solve, None, || -> Result<_> {
-        let mut hr = Hierarchical::new(scene, hc, &bvh, &tri_face, config.stop.tolerance)?;
+        let mut hr = Hierarchical::new_on(scene, hc, &bvh, &tri_face, config.stop.tolerance, comm)?;
         let mut history = Vec::new();
         obs.note(
             Phase::Solve,
@@ -701,7 +714,7 @@ fn solve_hierarchical(
             ),
         );
         for _ in 0..max_steps {
-            let (kind, p) = hr.step();
+            let (kind, p) = hr.step_on(comm);
             if kind == crate::solve::hierarchical::StepKind::Refine {
                 obs.note(
                     Phase::Solve,
@@ -719,6 +732,16 @@ fn solve_hierarchical(
                 break;
             }
         }
+        let (link_time, computed) = hr.link_time();
+        obs.note(
+            Phase::Solve,
+            &format!(
+                "link factors: {:.2} s of the solve on this rank ({computed} of them computed \
+                 here, {} kept in all)",
+                link_time.as_secs_f64(),
+                hr.links()
+            ),
+        );
         Ok((hr, history))
     })?;
     let rs = hr.row_sums();

@@ -387,6 +387,48 @@ fn hierarchical_results_do_not_depend_on_the_thread_count() {
     assert_eq!(a.solution.radiosity, b.solution.radiosity);
 }
 
+/// Issue 16: the hierarchical solver on 2 and 3 ranks (threads of this process standing in
+/// for MPI's), which deal its link factors out round robin, gives every rank the single
+/// process's hierarchy, solution, row sums and residual history bit for bit: on the
+/// Cornell box (one flat root, element links) and on a tiled box of 384 faces (a cluster
+/// tree, Monte Carlo cluster links).
+#[test]
+fn hierarchical_on_several_ranks_is_bit_identical_to_the_single_process() {
+    use radiosity::distribute::threads::run_ranks;
+    use radiosity::distribute::Communicator;
+    let cases = [
+        (cornell_box(), MeshSettings::TargetElements(600), None),
+        (
+            tiled_box(8),
+            MeshSettings::MaxElementSize(1.0 / 8.0),
+            Some(BOX_THRESHOLD),
+        ),
+    ];
+    for (k, (scene, mesh, threshold)) in cases.iter().enumerate() {
+        let cfg = config(*mesh, SolverKind::Hierarchical, *threshold);
+        let one = pipeline::solve(scene, &cfg, &Silent).unwrap();
+        assert!(stats(&one).links > 100, "case {k}: {:?}", stats(&one));
+        if k == 1 {
+            assert!(stats(&one).clusters > 1, "case {k} must be clustered");
+        }
+        for ranks in [2, 3] {
+            let outs = run_ranks(ranks, |c| {
+                let o = pipeline::solve_on(scene, &cfg, &Silent, c).unwrap();
+                (o, c.bytes_sent())
+            });
+            for (r, (o, sent)) in outs.iter().enumerate() {
+                let at = format!("case {k}, {ranks} ranks, rank {r}");
+                assert_eq!(stats(o), stats(&one), "{at}");
+                assert_eq!(o.solution, one.solution, "{at}");
+                assert_eq!(o.row_sums, one.row_sums, "{at}");
+                assert_eq!(o.history, one.history, "{at}");
+                // Its share of the factors went to every other rank.
+                assert!(*sent > 0, "{at}: nothing sent");
+            }
+        }
+    }
+}
+
 /// The uniform Jacobi solver is the default while the dense F fits the memory budget
 /// (issue 12: accuracy first, a finer request never worse); the hierarchical one beyond.
 #[test]

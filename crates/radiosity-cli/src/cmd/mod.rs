@@ -238,8 +238,8 @@ pub fn solve_loaded(
     {
         eprintln!(
             "note: the {} solver runs replicated under mpirun: every rank solves the whole \
-             scene, so more ranks are no faster (jacobi, gauss-seidel and progressive are \
-             distributed; docs/distributed.md)",
+             scene, so more ranks are no faster (jacobi, gauss-seidel, progressive and \
+             hierarchical are distributed; docs/distributed.md)",
             config.solver.name()
         );
     }

@@ -15,12 +15,17 @@ use crate::pipeline::{
 use crate::scene::Scene;
 use crate::solve::{energy_balance, run, SolverKind, System};
 
-/// Whether `solver` is split over ranks (the others run replicated: every rank solves
-/// the whole scene).
+/// Whether `solver`'s work is split over ranks (the Neumann series runs replicated:
+/// every rank solves the whole scene). The hierarchical solver splits its link factors
+/// only (its tree and links are replicated; see
+/// [`crate::solve::hierarchical::Hierarchical::step_on`]).
 pub fn distributes(solver: SolverKind) -> bool {
     matches!(
         solver,
-        SolverKind::Jacobi | SolverKind::GaussSeidel | SolverKind::Progressive
+        SolverKind::Jacobi
+            | SolverKind::GaussSeidel
+            | SolverKind::Progressive
+            | SolverKind::Hierarchical
     )
 }
 

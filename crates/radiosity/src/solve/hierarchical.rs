@@ -54,6 +54,7 @@
 //! nothing else.
 
 use crate::accel::{Bvh, Ray};
+use crate::distribute::{Communicator, Single};
 use crate::error::{Error, ErrorKind, Result};
 use crate::geometry::FaceId;
 use crate::math::{mix64, Rgb, SplitMix64, Vec3, PI};
@@ -263,6 +264,10 @@ pub struct Hierarchical<'a> {
     tolerance: f64,
     /// Refinement passes done.
     pub passes: usize,
+    /// Time spent on link factors and their exchange (see [`Hierarchical::link_time`]).
+    link_time: std::time::Duration,
+    /// Link factors computed by this rank.
+    links_computed: usize,
 }
 
 /// What a step did.
@@ -286,6 +291,19 @@ impl<'a> Hierarchical<'a> {
         bvh: &'a Bvh,
         tri_face: &'a [u32],
         tolerance: f64,
+    ) -> Result<Hierarchical<'a>> {
+        Hierarchical::new_on(scene, config, bvh, tri_face, tolerance, &Single)
+    }
+
+    /// [`Hierarchical::new`] on the ranks of `comm`, each calling it alike: the initial
+    /// links' factors are split over the ranks (see [`Hierarchical::step_on`]).
+    pub fn new_on(
+        scene: &'a Scene,
+        config: HierarchicalConfig,
+        bvh: &'a Bvh,
+        tri_face: &'a [u32],
+        tolerance: f64,
+        comm: &dyn Communicator,
     ) -> Result<Hierarchical<'a>> {
         if !(config.threshold > 0.0 && config.threshold.is_finite()) {
             return Err(Error::new(
@@ -377,6 +395,8 @@ impl<'a> Hierarchical<'a> {
             settled: false,
             tolerance,
             passes: 0,
+            link_time: std::time::Duration::ZERO,
+            links_computed: 0,
         };
         hr.root = if n == 1 {
             0
@@ -416,7 +436,7 @@ impl<'a> Hierarchical<'a> {
         hr.pull();
         let mut pending = Vec::new();
         hr.refine_self(hr.root, &mut pending);
-        hr.links = hr.make_links(&pending);
+        hr.links = hr.timed_links(&pending, comm);
         hr.push_pull();
         Ok(hr)
     }
@@ -543,6 +563,13 @@ impl<'a> Hierarchical<'a> {
             + self.members.capacity() * 4
             + self.member_cdf.capacity() * 8
     }
+    /// Wall time this rank has spent computing link factors and exchanging them with the
+    /// other ranks (nearly all of a solve's time; the rest is refinement decisions,
+    /// sweeps and push–pull), and how many factors it computed.
+    pub fn link_time(&self) -> (std::time::Duration, usize) {
+        (self.link_time, self.links_computed)
+    }
+
     /// True when the last refinement pass changed nothing and the sweeps have converged.
     pub fn converged(&self) -> bool {
         self.settled && self.residual <= self.tolerance
@@ -550,9 +577,19 @@ impl<'a> Hierarchical<'a> {
 
     /// One sweep, or one refinement pass once the sweeps have converged.
     pub fn step(&mut self) -> (StepKind, Progress) {
+        self.step_on(&Single)
+    }
+
+    /// [`Hierarchical::step`] on the ranks of `comm`, each calling it alike. The tree, the
+    /// refinement decisions and the sweeps are replicated (every rank makes the same
+    /// ones, from the same data); the factors of the links a refinement pass makes — the
+    /// visibility rays and contour integrals that are nearly all of the solver's time —
+    /// are dealt out round robin over the ranks and all-gathered, so every rank ends
+    /// with the single process's links, bit for bit, at any rank count.
+    pub fn step_on(&mut self, comm: &dyn Communicator) -> (StepKind, Progress) {
         if self.refine_pending && self.residual <= self.tolerance {
             self.refine_pending = false;
-            let changed = self.refine_all();
+            let changed = self.refine_all(comm);
             self.passes += 1;
             self.settled = !changed;
             if changed {
@@ -817,27 +854,69 @@ impl<'a> Hierarchical<'a> {
         true
     }
 
+    /// [`Hierarchical::make_links`], timed.
+    fn timed_links(&mut self, pending: &[Pending], comm: &dyn Communicator) -> Vec<Link> {
+        let start = std::time::Instant::now();
+        let links = self.make_links(pending, comm);
+        self.link_time += start.elapsed();
+        let (rank, size) = (comm.rank(), comm.size().max(1));
+        self.links_computed += pending.len().saturating_sub(rank).div_ceil(size);
+        links
+    }
+
     /// The factors of pending links (in parallel, in order); links that carry nothing
-    /// are dropped.
-    fn make_links(&self, pending: &[Pending]) -> Vec<Link> {
-        let one = |&(a, b, cheap): &Pending| {
-            let (s, v) = self.link_factor(a, b, cheap);
-            Link {
+    /// are dropped. With more than one rank, rank r computes the links `r, r + size, …`
+    /// (round robin: neighbouring links cost alike, so every rank gets an even share of
+    /// near and far, element and cluster pairs) and every rank receives all factors in
+    /// one all-gather (16 bytes per link).
+    fn make_links(&self, pending: &[Pending], comm: &dyn Communicator) -> Vec<Link> {
+        let (rank, size) = (comm.rank(), comm.size().max(1));
+        let mine: Vec<&Pending> = pending.iter().skip(rank).step_by(size).collect();
+        let one = |&&(a, b, cheap): &&Pending| self.link_factor(a, b, cheap);
+        #[cfg(feature = "parallel")]
+        let factors: Vec<(f64, f64)> = {
+            use rayon::prelude::*;
+            mine.par_iter().with_min_len(64).map(one).collect()
+        };
+        #[cfg(not(feature = "parallel"))]
+        let factors: Vec<(f64, f64)> = mine.iter().map(one).collect();
+        let factors: Vec<(f64, f64)> = if size == 1 {
+            factors
+        } else {
+            let local: Vec<f64> = factors.iter().flat_map(|&(s, v)| [s, v]).collect();
+            // Rank r holds ceil((len − r) / size) links.
+            let counts: Vec<usize> = (0..size)
+                .map(|r| 2 * pending.len().saturating_sub(r).div_ceil(size))
+                .collect();
+            let mut all = vec![0.0; 2 * pending.len()];
+            comm.all_gather_into(&local, &counts, &mut all);
+            let offsets: Vec<usize> = counts
+                .iter()
+                .scan(0, |at, &c| {
+                    let o = *at;
+                    *at += c;
+                    Some(o)
+                })
+                .collect();
+            (0..pending.len())
+                .map(|k| {
+                    let at = offsets[k % size] + 2 * (k / size);
+                    (all[at], all[at + 1])
+                })
+                .collect()
+        };
+        pending
+            .iter()
+            .zip(factors)
+            .filter(|(_, (s, _))| *s > 0.0)
+            .map(|(&(a, b, cheap), (s, v))| Link {
                 a,
                 b,
                 s,
                 v: v as f32,
                 cheap,
-            }
-        };
-        #[cfg(feature = "parallel")]
-        let all: Vec<Link> = {
-            use rayon::prelude::*;
-            pending.par_iter().with_min_len(64).map(one).collect()
-        };
-        #[cfg(not(feature = "parallel"))]
-        let all: Vec<Link> = pending.iter().map(one).collect();
-        all.into_iter().filter(|l| l.s > 0.0).collect()
+            })
+            .collect()
     }
 
     /// `A_p F_pq × V` for a link (m²), and V. `cheap`: the link carries far less than the
@@ -977,7 +1056,7 @@ impl<'a> Hierarchical<'a> {
     /// credit a leaf with more than it can see — a row sum above 1 + [`ROW_SUM_SLACK`] —
     /// through an ancestor element's average factor are split on that side whatever they
     /// carry, so that the leaf gets its own factors.
-    fn refine_all(&mut self) -> bool {
+    fn refine_all(&mut self, comm: &dyn Communicator) -> bool {
         // No splitting for row sums above FORCED_FACES faces: there most over-credit comes
         // through clusters, which this does not split, and chasing the rest multiplied the
         // links (builtin:interior:1: 15.5 M links, 896 s, row sums still up to 1.41).
@@ -1039,7 +1118,7 @@ impl<'a> Hierarchical<'a> {
                 kept.push(l);
             }
         }
-        let new = self.make_links(&pending);
+        let new = self.timed_links(&pending, comm);
         kept.extend(new);
         self.links = kept;
         if changed {
