@@ -51,6 +51,20 @@ def cases(full, elements):
             "cornell64k-hierarchical",
             ["builtin:cornell", "--solver", "hierarchical", "--elements", "64000"],
         ),
+        # 64 000 elements' F (16 GB) exceeds the default budget: rows computed as shot, and
+        # 2 000 of the shots (it would take several per element to converge).
+        (
+            "cornell64k-progressive-2000-shots",
+            [
+                "builtin:cornell",
+                "--solver",
+                "progressive",
+                "--elements",
+                "64000",
+                "--max-iterations",
+                "2000",
+            ],
+        ),
     ]
     return quick + (slow if full else [])
 
@@ -94,6 +108,10 @@ def run(binary, ranks, args, workdir, name, threads):
             int(m.group(4)),
             m.group(5),
         )
+    # The hierarchical solver's link factors (and their exchange): a note per rank.
+    for m in re.finditer(r"^(?:rank (\d+)/\d+: |\s*)link factors: ([0-9.]+) s", err, re.M):
+        r = out["ranks"].setdefault(int(m.group(1) or 0), {})
+        r["form_factors"] = float(m.group(2))
     if ranks == 1:
         r = out["ranks"].setdefault(0, {})
         for m in re.finditer(r"^\s*(\w+):\s+([0-9.]+) s, peak heap", err, re.M):
@@ -112,7 +130,10 @@ def main():
     ap.add_argument("--ranks", type=int, default=2, help="the rank count to compare with 1")
     ap.add_argument("--threads", type=int, default=1, help="threads per rank")
     ap.add_argument("--elements", type=int, default=4000, help="Cornell box elements (quick cases)")
-    ap.add_argument("--full", action="store_true", help="also the hierarchical cases")
+    ap.add_argument(
+        "--full", action="store_true", help="also the hierarchical and 64 000-element cases"
+    )
+    ap.add_argument("--only", help="run only the cases whose name contains this")
     ap.add_argument("--out", help="write the Markdown report here (default: stdout)")
     a = ap.parse_args()
     lines = [
@@ -128,6 +149,8 @@ def main():
     ]
     with tempfile.TemporaryDirectory() as d:
         for name, args in cases(a.full, a.elements):
+            if a.only and a.only not in name:
+                continue
             base = None
             for ranks in (1, a.ranks):
                 r = run(a.binary, ranks, args, d, name, a.threads)
@@ -152,7 +175,9 @@ def main():
         "run prints no rank lines, so its FF CPU is not measured: its FF wall time is close to",
         "it with one thread). Bytes per step are the rank's total divided by its solver steps (the one-off gathers of",
         "row sums and the solution included); the 1-rank RSS is not printed by a plain run.",
-        "The hierarchical cases run replicated (every rank solves the whole scene): no speedup.",
+        "For the hierarchical solver, form factors are its link factors and their exchange",
+        "(a part of its solve: the solve column includes them); its tree, refinement and",
+        "sweeps are replicated. Progressive refinement without stored rows runs replicated.",
     ]
     text = "\n".join(lines) + "\n"
     if a.out:

@@ -203,6 +203,12 @@ impl Observer for Reporter {
         }
     }
     fn note(&self, _phase: Phase, text: &str) {
+        // Under mpirun every rank's notes are its own (the hierarchical solver's link
+        // factors computed on that rank, for one), so each prints them as rank lines.
+        if let Some(r) = &self.ranks {
+            r.line(text);
+            return;
+        }
         if self.quiet {
             return;
         }

@@ -136,6 +136,21 @@ fn to_view(view: usize, p: Vec3) -> Vec3 {
         _ => Vec3::new(p.x, p.z, -p.y),
     }
 }
+/// Whether a convex polygon in view coordinates lies wholly outside one of the planes
+/// that bound a view's pixels, `|x| ≤ z` and `y ≤ z` (and `−y ≤ z` for the top view; a
+/// side view's `y ≥ 0` holds already, its points being clipped to the hemicube's upper
+/// half): then it covers no pixel centre, and rasterizing it would write nothing. Most
+/// faces of a large scene fall in one or two of the five views; this skips the others'
+/// clipping and set-up.
+#[inline]
+fn outside_frustum(poly: &[Vec3], top: bool) -> bool {
+    let all = |f: &dyn Fn(&Vec3) -> bool| poly.iter().all(f);
+    all(&|p| p.x > p.z)
+        || all(&|p| -p.x > p.z)
+        || all(&|p| p.y > p.z)
+        || (top && all(&|p| -p.y > p.z))
+}
+
 /// Inverse of [`to_view`].
 #[cfg(test)]
 #[inline]
@@ -436,6 +451,9 @@ impl Hemicube<'_> {
             for (k, buf) in bufs.iter_mut().enumerate() {
                 view.clear();
                 view.extend(clipped.iter().map(|&p| to_view(k, p)));
+                if outside_frustum(&view, k == 0) {
+                    continue; // no pixel centre of this view can be covered
+                }
                 clip_near(&view, self.near, &mut near);
                 if near.len() < 3 {
                     continue;

@@ -702,6 +702,10 @@ impl Mesh {
     #[inline]
     pub fn element_at_2d(&self, f: FaceId, h: [f64; 2]) -> ElementId {
         let g = &self.face_grids[f.index()];
+        if g.nu == 1 && (g.triangle || g.nv == 1) {
+            // One element (the common case of finely tessellated objects): no coordinates.
+            return ElementId(g.first_element);
+        }
         let (s, t) = self.face_coords_2d(f, h);
         // s, t ≥ 0, so truncation is floor.
         if g.triangle {
