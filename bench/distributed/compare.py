@@ -116,6 +116,13 @@ def run(binary, ranks, args, workdir, name, threads):
         r = out["ranks"].setdefault(0, {})
         for m in re.finditer(r"^\s*(\w+):\s+([0-9.]+) s, peak heap", err, re.M):
             r[m.group(1)] = float(m.group(2))
+    # Without stored rows, the pass of one row per element for the row sums stands in for
+    # the form factors (it computes them all once, storing none).
+    for r in out["ranks"].values():
+        if "row_sums" in r and "form_factors" not in r:
+            r["form_factors"] = r["row_sums"]
+            if "row_sums_cpu" in r:
+                r["form_factors_cpu"] = r["row_sums_cpu"]
         m = re.search(r"^solver \S+: (\d+) steps", err, re.M)
         r["steps"] = int(m.group(1)) if m else None
         r["sent"], r["per_step"] = 0, 0
@@ -177,7 +184,9 @@ def main():
         "row sums and the solution included); the 1-rank RSS is not printed by a plain run.",
         "For the hierarchical solver, form factors are its link factors and their exchange",
         "(a part of its solve: the solve column includes them); its tree, refinement and",
-        "sweeps are replicated. Progressive refinement without stored rows runs replicated.",
+        "sweeps are replicated. Progressive refinement without stored rows shoots replicated",
+        "(every rank computes every shooter's row); its form factors column is the pass of",
+        "one row per element for the row sums (nothing stored), which is split over the ranks.",
     ]
     text = "\n".join(lines) + "\n"
     if a.out:

@@ -372,7 +372,7 @@ pub fn solve_with(
     )
 }
 
-fn solve_inner(
+pub(crate) fn solve_inner(
     scene: &Scene,
     config: &Config,
     obs: &dyn Observer,
@@ -475,9 +475,25 @@ fn solve_inner(
         Some(m) => (m.row_sums(), m.stats(&system.area)),
         None => {
             let adv = advance(Phase::RowSums);
-            let sums = timed(obs, &mut timings, Phase::RowSums, Some(n as u64), || {
-                row_sums_without_matrix(ff, n, &adv)
-            });
+            // Over several ranks (progressive refinement whose rows exceed the budget:
+            // its shots are replicated), each computes the sums of its Morton block's
+            // rows, the same values, and one all-gather joins them.
+            let partition = crate::distribute::Partition::morton(
+                &mesh.element_centroid,
+                &vec![1.0; n],
+                comm.size(),
+            );
+            let owned = partition.owned(comm.rank());
+            let sums = timed(
+                obs,
+                &mut timings,
+                Phase::RowSums,
+                Some(owned.len() as u64),
+                || {
+                    let local = row_sums_of(ff, n, owned, &adv);
+                    crate::distribute::gather_f64(comm, &partition, &local)
+                },
+            );
             let st = FormFactorStats::from_row_sums(&sums, &system.area);
             (sums, st)
         }
@@ -822,10 +838,21 @@ pub fn row_sums_without_matrix(
     n: usize,
     progress: &(dyn Fn(usize) + Sync),
 ) -> Vec<f64> {
+    let all: Vec<u32> = (0..n as u32).collect();
+    row_sums_of(ff, n, &all, progress)
+}
+
+/// [`row_sums_without_matrix`] of the rows `elements` only (in that order).
+pub(crate) fn row_sums_of(
+    ff: &dyn FormFactor,
+    n: usize,
+    elements: &[u32],
+    progress: &(dyn Fn(usize) + Sync),
+) -> Vec<f64> {
     let done = std::sync::atomic::AtomicUsize::new(0);
-    let one = |i: usize, row: &mut Vec<f32>| {
+    let one = |i: u32, row: &mut Vec<f32>| {
         row.resize(n, 0.0);
-        ff.row(ElementId(i as u32), row);
+        ff.row(ElementId(i), row);
         let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
         progress(d);
         row.iter().map(|&x| x as f64).sum::<f64>()
@@ -833,15 +860,15 @@ pub fn row_sums_without_matrix(
     #[cfg(feature = "parallel")]
     {
         use rayon::prelude::*;
-        (0..n)
-            .into_par_iter()
+        elements
+            .par_iter()
             .panic_fuse()
-            .map_with(Vec::new(), |row, i| one(i, row))
+            .map_with(Vec::new(), |row, &i| one(i, row))
             .collect()
     }
     #[cfg(not(feature = "parallel"))]
     {
         let mut row = Vec::new();
-        (0..n).map(|i| one(i, &mut row)).collect()
+        elements.iter().map(|&i| one(i, &mut row)).collect()
     }
 }

@@ -53,17 +53,19 @@ pub(crate) fn solve(
     let largest = partition.counts(1).into_iter().max().unwrap_or(0);
     if LocalRows::bytes(largest, n) > config.memory_budget as u128 {
         if config.solver == SolverKind::Progressive {
-            // Rows computed as shot, on every rank: replicated.
+            // Rows computed as shot, on every rank: replicated; the row sums after it are
+            // split over the ranks.
             obs.note(
                 Phase::FormFactors,
                 &format!(
                     "the form factor rows of {n} elements over {} ranks exceed the memory budget \
                      per rank: progressive refinement computes rows as it shoots, replicated on \
-                     every rank (more ranks are no faster)",
+                     every rank (more ranks are no faster), and the row sums after it are split \
+                     over the ranks",
                     comm.size()
                 ),
             );
-            return crate::pipeline::solve_on(scene, config, obs, &super::Single);
+            return crate::pipeline::solve_inner(scene, config, obs, None, comm);
         }
         return Err(Error::new(
             ErrorKind::MemoryBudget,

@@ -178,6 +178,40 @@ fn distributed_gauss_seidel_and_progressive_agree_with_the_single_process() {
     }
 }
 
+/// Progressive refinement whose rows exceed the memory budget per rank computes each
+/// shooter's row as it shoots, replicated on every rank, and splits the row sums after it
+/// over the ranks: the single process's solution, row sums and history bit for bit, and
+/// each rank sent its block of sums.
+#[test]
+fn progressive_without_stored_rows_splits_its_row_sums_and_matches_the_single_process() {
+    let scene = cornell_box();
+    let cfg = Config {
+        memory_budget: 1 << 10,
+        stop: StopCriteria {
+            tolerance: 1e-3,
+            max_iterations: None,
+        },
+        ..config(SolverKind::Progressive, hemicube(), 300)
+    };
+    let one = pipeline::solve(&scene, &cfg, &Silent).unwrap();
+    assert!(!one.matrix_stored);
+    for ranks in [2, 3] {
+        let outs = run_ranks(ranks, |c| {
+            let o = pipeline::solve_on(&scene, &cfg, &Silent, c).unwrap();
+            (o, c.bytes_sent())
+        });
+        for (r, (o, sent)) in outs.iter().enumerate() {
+            assert_eq!(o.solution, one.solution, "{ranks} ranks, rank {r}");
+            assert_eq!(o.row_sums, one.row_sums, "{ranks} ranks, rank {r}");
+            assert_eq!(o.history, one.history, "{ranks} ranks, rank {r}");
+            assert!(
+                *sent > 0,
+                "{ranks} ranks, rank {r}: its row sums were not sent"
+            );
+        }
+    }
+}
+
 /// The ray tracer's rows over 2 and 3 ranks (7 rows: bands of unequal height, one rank
 /// with a single row) give every rank the single process's image bit for bit, with the
 /// final gather.
