@@ -27,6 +27,8 @@ import sys
 import tempfile
 import time
 
+LOG_DIR = None  # --logs: each run's stderr is kept there
+
 MPI_ENV = {
     "OMPI_ALLOW_RUN_AS_ROOT": "1",
     "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
@@ -85,6 +87,9 @@ def run(binary, ranks, args, workdir, name, threads):
     if p.returncode != 0:
         sys.exit(f"{' '.join(cmd)} failed ({p.returncode}):\n{p.stderr[-4000:]}")
     err = p.stderr
+    if LOG_DIR:
+        with open(os.path.join(LOG_DIR, f"{name}-np{ranks}.log"), "w") as f:
+            f.write(err)
     # CPU of every rank (and mpirun), reaped by mpirun and then by us.
     cpu = (cpu1.ru_utime - cpu0.ru_utime) + (cpu1.ru_stime - cpu0.ru_stime)
     out = {"wall": wall, "cpu": cpu, "csv": csv, "ranks": {}}
@@ -116,6 +121,9 @@ def run(binary, ranks, args, workdir, name, threads):
         r = out["ranks"].setdefault(0, {})
         for m in re.finditer(r"^\s*(\w+):\s+([0-9.]+) s, peak heap", err, re.M):
             r[m.group(1)] = float(m.group(2))
+        m = re.search(r"^solver \S+: (\d+) steps", err, re.M)
+        r["steps"] = int(m.group(1)) if m else None
+        r["sent"], r["per_step"] = 0, 0
     # Without stored rows, the pass of one row per element for the row sums stands in for
     # the form factors (it computes them all once, storing none).
     for r in out["ranks"].values():
@@ -123,9 +131,6 @@ def run(binary, ranks, args, workdir, name, threads):
             r["form_factors"] = r["row_sums"]
             if "row_sums_cpu" in r:
                 r["form_factors_cpu"] = r["row_sums_cpu"]
-        m = re.search(r"^solver \S+: (\d+) steps", err, re.M)
-        r["steps"] = int(m.group(1)) if m else None
-        r["sent"], r["per_step"] = 0, 0
     m = re.search(r"^elements: (\d+)", err, re.M)
     out["elements"] = int(m.group(1)) if m else None
     return out
@@ -141,8 +146,14 @@ def main():
         "--full", action="store_true", help="also the hierarchical and 64 000-element cases"
     )
     ap.add_argument("--only", help="run only the cases whose name contains this")
+    ap.add_argument("--skip", help="leave out the cases whose name contains this")
+    ap.add_argument("--logs", help="keep each run's stderr in this folder")
     ap.add_argument("--out", help="write the Markdown report here (default: stdout)")
     a = ap.parse_args()
+    global LOG_DIR
+    LOG_DIR = a.logs
+    if LOG_DIR:
+        os.makedirs(LOG_DIR, exist_ok=True)
     lines = [
         "# Distributed solve: 1 against %d ranks" % a.ranks,
         "",
@@ -156,7 +167,7 @@ def main():
     ]
     with tempfile.TemporaryDirectory() as d:
         for name, args in cases(a.full, a.elements):
-            if a.only and a.only not in name:
+            if (a.only and a.only not in name) or (a.skip and a.skip in name):
                 continue
             base = None
             for ranks in (1, a.ranks):
