@@ -21,8 +21,13 @@ use crate::math::{mix64, Vec3};
 use crate::viewfactor::pair::{unoccluded_with, Poly, Visibility};
 use crate::viewfactor::VisibilityOptions;
 
-/// Relative accuracy asked of a near pair's unoccluded factor.
-pub const NEAR_TOLERANCE: f64 = 1e-5;
+/// Relative accuracy asked of a near pair's unoccluded factor: the hemicube's own far
+/// field is no better (its rows carry pixel errors of about 1e-3), and the visible
+/// fraction multiplied in is sampled to [`VISIBILITY_ERROR`]. At 1e-5 the contour
+/// integrals were the largest cost of `validation/scenes/curved` (1 509 small faces,
+/// 34 649 near pairs that see each other): 1e-3 took its form factors from 3.47 to
+/// 2.96 s, and no validation scene's relative RMSE moved in its second decimal.
+pub const NEAR_TOLERANCE: f64 = 1e-3;
 /// Standard error of a near pair's sampled visible fraction at which sampling stops.
 pub const VISIBILITY_ERROR: f64 = 0.01;
 /// Most visibility rays per near pair.
