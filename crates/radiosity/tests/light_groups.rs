@@ -147,3 +147,35 @@ fn luminaires_and_groups_survive_serialisation() {
     assert_eq!(scene.light_groups(), ["panel", "lum"]);
     assert!((scene.luminaire_flux_lm() - 2000.0).abs() < 1e-9);
 }
+
+/// Issue 16: light groups on several ranks. Jacobi over 2 and 3 ranks (threads standing in
+/// for MPI's) solves each group on the ranks' own rows and gives every rank the single
+/// process's groups and total bit for bit, in the same order.
+#[test]
+fn light_groups_on_several_ranks_are_the_single_process_groups() {
+    use radiosity::distribute::threads::run_ranks;
+    let scene = Scene::build(&room()).expect("valid scene");
+    let cfg = Config {
+        stop: StopCriteria::new(1e-6, None).unwrap(),
+        ..config()
+    };
+    let one = solve(&scene, &cfg, &Silent).expect("solves");
+    assert_eq!(one.groups.len(), 2, "two light groups");
+    for ranks in [2, 3] {
+        let outs = run_ranks(ranks, |c| {
+            radiosity::pipeline::solve_on(&scene, &cfg, &Silent, c).expect("solves")
+        });
+        for (r, o) in outs.iter().enumerate() {
+            assert_eq!(o.groups.len(), one.groups.len());
+            for (g, h) in o.groups.iter().zip(&one.groups) {
+                assert_eq!(g.name, h.name);
+                assert!(
+                    g.solution == h.solution,
+                    "group {} differs on {ranks} ranks, rank {r}",
+                    g.name
+                );
+            }
+            assert!(o.solution == one.solution, "{ranks} ranks, rank {r}");
+        }
+    }
+}
