@@ -109,40 +109,25 @@ pub fn _form_factors_from_state(
     })
 }
 
-/// The arguments of `form_factors` and `form_factor_key`: `solve`'s, so that one dict of
-/// settings serves all three (the solver's own, such as `tolerance`, are checked and
-/// otherwise unused).
-#[allow(clippy::too_many_arguments)]
-fn args(
-    elements: Option<i64>,
-    form_factors: Option<String>,
-    solver: Option<String>,
-    tolerance: Option<f64>,
-    max_element_size: Option<f64>,
-    hemicube_res: Option<i64>,
-    hemicubes_per_axis: Option<i64>,
-    near_field: Option<f64>,
-    rays_per_pair: Option<i64>,
-    seed: Option<u64>,
-    max_iterations: Option<i64>,
-    memory_budget: Option<f64>,
-    hr_threshold: Option<f64>,
-) -> SolveArgs {
-    SolveArgs {
-        elements,
-        max_element_size,
-        form_factors,
-        hemicube_res,
-        hemicubes_per_axis,
-        near_field,
-        rays_per_pair,
-        seed,
-        solver,
-        tolerance,
-        max_iterations,
-        memory_budget,
-        hr_threshold,
-    }
+/// Run `work` on the engine's thread with the config that `solve` would use for `args`
+/// (`solve`'s arguments, so that one dict of settings serves `solve`, `form_factors` and
+/// `form_factor_key`; the solver's own, such as `tolerance`, are checked and otherwise
+/// unused).
+fn with_config<T: Send + 'static>(
+    py: Python<'_>,
+    scene: &PyScene,
+    threads: Option<i64>,
+    args: SolveArgs,
+    work: impl FnOnce(&radiosity::scene::Scene, &pipeline::Config, &work::Watch) -> radiosity::Result<T>
+        + Send
+        + 'static,
+) -> PyResult<T> {
+    let pool = Pool::new(threads)?;
+    let data = scene.data.clone();
+    work::run(py, pool, None, move |watch| {
+        let config = solve_config(&args, &data.scene, &data.options)?;
+        work(&data.scene, &config, watch).map_err(errors::lib)
+    })
 }
 
 /// Mesh a scene and compute its form factor matrix, without solving: what
@@ -185,26 +170,23 @@ pub fn form_factors(
     memory_budget: Option<f64>,
     hr_threshold: Option<f64>,
 ) -> PyResult<PyFormFactors> {
-    let a = args(
+    let args = SolveArgs {
         elements,
-        form_factors,
-        solver,
-        tolerance,
         max_element_size,
+        form_factors,
         hemicube_res,
         hemicubes_per_axis,
         near_field,
         rays_per_pair,
         seed,
+        solver,
+        tolerance,
         max_iterations,
         memory_budget,
         hr_threshold,
-    );
-    let pool = Pool::new(threads)?;
-    let data = scene.data.clone();
-    let prepared = work::run(py, pool, None, move |watch| {
-        let config = solve_config(&a, &data.scene, &data.options)?;
-        pipeline::prepare(&data.scene, &config, watch).map_err(errors::lib)
+    };
+    let prepared = with_config(py, scene, threads, args, |scene, config, watch| {
+        pipeline::prepare(scene, config, watch)
     })?;
     Ok(PyFormFactors {
         prepared: Arc::new(prepared),
@@ -244,27 +226,22 @@ pub fn form_factor_key(
     memory_budget: Option<f64>,
     hr_threshold: Option<f64>,
 ) -> PyResult<String> {
-    let a = args(
+    let args = SolveArgs {
         elements,
-        form_factors,
-        solver,
-        tolerance,
         max_element_size,
+        form_factors,
         hemicube_res,
         hemicubes_per_axis,
         near_field,
         rays_per_pair,
         seed,
+        solver,
+        tolerance,
         max_iterations,
         memory_budget,
         hr_threshold,
-    );
-    let pool = Pool::new(threads)?;
-    let data = scene.data.clone();
-    work::run(py, pool, None, move |_| {
-        let config = solve_config(&a, &data.scene, &data.options)?;
-        pipeline::form_factor_key(&data.scene, &config)
-            .map(|k| k.to_string())
-            .map_err(errors::lib)
+    };
+    with_config(py, scene, threads, args, |scene, config, _| {
+        pipeline::form_factor_key(scene, config).map(|k| k.to_string())
     })
 }
