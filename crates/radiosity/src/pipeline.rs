@@ -475,25 +475,31 @@ pub(crate) fn solve_inner(
         Some(m) => (m.row_sums(), m.stats(&system.area)),
         None => {
             let adv = advance(Phase::RowSums);
-            // Over several ranks (progressive refinement whose rows exceed the budget:
-            // its shots are replicated), each computes the sums of its Morton block's
-            // rows, the same values, and one all-gather joins them.
-            let partition = crate::distribute::Partition::morton(
-                &mesh.element_centroid,
-                &vec![1.0; n],
-                comm.size(),
-            );
-            let owned = partition.owned(comm.rank());
-            let sums = timed(
-                obs,
-                &mut timings,
-                Phase::RowSums,
-                Some(owned.len() as u64),
-                || {
-                    let local = row_sums_of(ff, n, owned, &adv);
-                    crate::distribute::gather_f64(comm, &partition, &local)
-                },
-            );
+            let sums = if comm.size() == 1 {
+                timed(obs, &mut timings, Phase::RowSums, Some(n as u64), || {
+                    row_sums_without_matrix(ff, n, &adv)
+                })
+            } else {
+                // Over several ranks (progressive refinement whose rows exceed the
+                // budget: its shots are replicated), each computes the sums of its Morton
+                // block's rows, the same values, and one all-gather joins them.
+                let partition = crate::distribute::Partition::morton(
+                    &mesh.element_centroid,
+                    &vec![1.0; n],
+                    comm.size(),
+                );
+                let owned = partition.owned(comm.rank());
+                timed(
+                    obs,
+                    &mut timings,
+                    Phase::RowSums,
+                    Some(owned.len() as u64),
+                    || {
+                        let local = row_sums_of(ff, n, owned, &adv);
+                        crate::distribute::gather_f64(comm, &partition, &local)
+                    },
+                )
+            };
             let st = FormFactorStats::from_row_sums(&sums, &system.area);
             (sums, st)
         }

@@ -859,8 +859,7 @@ impl<'a> Hierarchical<'a> {
         let start = std::time::Instant::now();
         let links = self.make_links(pending, comm);
         self.link_time += start.elapsed();
-        let (rank, size) = (comm.rank(), comm.size().max(1));
-        self.links_computed += pending.len().saturating_sub(rank).div_ceil(size);
+        self.links_computed += round_robin_share(pending.len(), comm.rank(), comm.size());
         links
     }
 
@@ -884,9 +883,8 @@ impl<'a> Hierarchical<'a> {
             factors
         } else {
             let local: Vec<f64> = factors.iter().flat_map(|&(s, v)| [s, v]).collect();
-            // Rank r holds ceil((len − r) / size) links.
             let counts: Vec<usize> = (0..size)
-                .map(|r| 2 * pending.len().saturating_sub(r).div_ceil(size))
+                .map(|r| 2 * round_robin_share(pending.len(), r, size))
                 .collect();
             let mut all = vec![0.0; 2 * pending.len()];
             comm.all_gather_into(&local, &counts, &mut all);
@@ -1386,6 +1384,12 @@ impl<'a> Hierarchical<'a> {
         }
         crate::solve::EnergyBalance::new(emitted, absorbed, escaped)
     }
+}
+
+/// How many of `len` items, dealt out round robin (item k to rank k mod `size`), rank
+/// `rank` gets: ceil((len − rank) / size).
+fn round_robin_share(len: usize, rank: usize, size: usize) -> usize {
+    len.saturating_sub(rank).div_ceil(size.max(1))
 }
 
 /// How deep inside a convex polygon a point is: the smallest signed distance to its edges
