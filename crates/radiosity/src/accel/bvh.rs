@@ -566,9 +566,18 @@ impl Bvh {
     /// pairs of faces that nothing can block (the segments between two convex faces lie in
     /// the box around both).
     pub fn any_overlapping(&self, b: Aabb, skip: impl Fn(u32) -> bool) -> bool {
+        self.any_overlapping_where(b, |prim, _| !skip(prim))
+    }
+
+    /// Whether some triangle whose bounding box overlaps `b` (as for
+    /// [`Bvh::any_overlapping`]) passes `test(prim, vertices)`; stops at the first.
+    pub fn any_overlapping_where(&self, b: Aabb, test: impl Fn(u32, [Vec3; 3]) -> bool) -> bool {
         let mut any = false;
-        self.visit_overlapping(b, true, |prim| {
-            any = prim == u32::MAX || !skip(prim);
+        self.visit_overlapping(b, true, |tri| {
+            any = match tri {
+                None => true,
+                Some(t) => test(t.prim, [t.a, t.a + t.e1, t.a + t.e2]),
+            };
             any
         });
         any
@@ -578,9 +587,9 @@ impl Bvh {
     /// (touching counts), each once, in a fixed order. (The builder's depth limit keeps the
     /// traversal stack from overflowing, so no triangle is left out.)
     pub fn for_each_overlapping(&self, b: Aabb, mut visit: impl FnMut(u32)) {
-        self.visit_overlapping(b, false, |prim| {
-            if prim != u32::MAX {
-                visit(prim);
+        self.visit_overlapping(b, false, |tri| {
+            if let Some(t) = tri {
+                visit(t.prim);
             }
             false
         });
@@ -588,8 +597,8 @@ impl Bvh {
 
     /// The box query behind [`Bvh::any_overlapping`] (`open`: boxes must overlap with
     /// positive volume) and [`Bvh::for_each_overlapping`] (closed boxes); stops when
-    /// `visit` returns true, or conservatively (`visit(u32::MAX)`) past the depth limit.
-    fn visit_overlapping(&self, b: Aabb, open: bool, mut visit: impl FnMut(u32) -> bool) {
+    /// `visit` returns true, or conservatively (`visit(None)`) past the depth limit.
+    fn visit_overlapping(&self, b: Aabb, open: bool, mut visit: impl FnMut(Option<&Tri>) -> bool) {
         if self.nodes.is_empty() || self.tris.is_empty() {
             return;
         }
@@ -622,7 +631,7 @@ impl Bvh {
                 let first = node.offset as usize;
                 for tri in &self.tris[first..first + node.count as usize] {
                     let (p1, p2) = (tri.a + tri.e1, tri.a + tri.e2);
-                    if meets(tri.a.min(p1).min(p2), tri.a.max(p1).max(p2)) && visit(tri.prim) {
+                    if meets(tri.a.min(p1).min(p2), tri.a.max(p1).max(p2)) && visit(Some(tri)) {
                         return;
                     }
                 }
@@ -630,7 +639,7 @@ impl Bvh {
                 stack[sp] = node.offset;
                 stack[sp + 1] = node.offset + 1;
                 sp += 2;
-            } else if visit(u32::MAX) {
+            } else if visit(None) {
                 return; // deeper than the builder makes: be conservative
             }
         }

@@ -460,8 +460,9 @@ impl Visibility<'_> {
             let f = self.tri_face[t as usize] as usize;
             f == i || f == j
         };
-        // Nothing in the box around both faces: nothing can block (exactly visible). The
-        // box is shrunk by a hair so that neighbours in the faces' planes do not count.
+        // Nothing in the box around both faces that could meet a ray between them:
+        // nothing can block (exactly visible). The box is shrunk by a hair so that
+        // neighbours in the faces' planes do not count.
         let mut b = crate::math::Aabb::EMPTY;
         for &v in p.points().iter().chain(q.points()) {
             b.grow(v);
@@ -469,7 +470,17 @@ impl Visibility<'_> {
         let hair = 1e-9 * b.diagonal();
         b.min += Vec3::splat(hair);
         b.max -= Vec3::splat(hair);
-        if !self.bvh.any_overlapping(b, skip) {
+        // Past SEPARATION_BUDGET candidates the rays decide: in a large scene a box full
+        // of separated triangles costs more to scan than the rays it might save.
+        let examined = std::cell::Cell::new(0usize);
+        let may_block = |t: u32, tri: [Vec3; 3]| {
+            if skip(t) {
+                return false;
+            }
+            examined.set(examined.get() + 1);
+            examined.get() > SEPARATION_BUDGET || !separated(&tri, p, q, hair)
+        };
+        if !self.bvh.any_overlapping_where(b, may_block) {
             return (1.0, 0.0, 0);
         }
         let o = &self.options;
@@ -532,6 +543,41 @@ impl Visibility<'_> {
             }
         }
     }
+}
+
+/// Whether triangle `tri` cannot meet any ray this module casts between `p` and `q`: a
+/// ray leaves a point of p into p's front (`cos θ_p > 0`) and reaches a point of q from
+/// q's front (`cos θ_q > 0`), so every point of it strictly between its ends lies in
+/// front of both planes and on the segment between the two polygons. A triangle wholly
+/// on or behind either plane, or whose own plane has both polygons on one side, is
+/// therefore never hit (within `hair`, m): the neighbours of a facet of a convex
+/// tessellation all lie behind its plane, and a room's walls have every pair inside on
+/// their front. A test on the separating planes of the three (exact; the rays it saves
+/// would all have missed).
+/// Most triangles examined by [`separated`] for one pair before rays are cast anyway.
+const SEPARATION_BUDGET: usize = 16;
+
+fn separated(tri: &[Vec3; 3], p: &Poly, q: &Poly, hair: f64) -> bool {
+    let behind = |poly: &Poly| {
+        tri.iter()
+            .all(|&v| (v - poly.centroid).dot(poly.normal) <= hair)
+    };
+    if behind(p) || behind(q) {
+        return true;
+    }
+    let n = (tri[1] - tri[0]).cross(tri[2] - tri[0]);
+    let len = n.length();
+    if !(len > 0.0) {
+        return false;
+    }
+    let n = n / len;
+    let (mut above, mut below) = (false, false);
+    for &v in p.points().iter().chain(q.points()) {
+        let d = (v - tri[0]).dot(n);
+        above |= d > hair;
+        below |= d < -hair;
+    }
+    !(above && below)
 }
 
 /// Running sums over the batches of one pair: enough for the ratio estimate and its
@@ -621,5 +667,69 @@ mod tests {
             }
         }
         assert_eq!(checked, 6 * MAX_ORDER);
+    }
+
+    /// A floor square and a wall square 1 m beyond its edge, with a third triangle in
+    /// the box around both: outside their hull (its plane has both on one side) it is
+    /// known not to block without a ray, and the answer is exactly 1; across the hull it
+    /// is sampled and blocks part of the pair.
+    #[test]
+    fn a_triangle_outside_the_pair_hull_costs_no_ray_and_one_inside_blocks() {
+        let floor = [
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(0.0, 0.0, 1.0),
+            Vec3::new(1.0, 0.0, 1.0),
+            Vec3::new(1.0, 0.0, 0.0),
+        ];
+        let wall = [
+            Vec3::new(2.0, 0.0, 0.0),
+            Vec3::new(2.0, 0.0, 1.0),
+            Vec3::new(2.0, 1.0, 1.0),
+            Vec3::new(2.0, 1.0, 0.0),
+        ];
+        let (p, q) = (Poly::new(&floor), Poly::new(&wall));
+        assert!(
+            p.normal.y > 0.99 && q.normal.x < -0.99,
+            "{:?} {:?}",
+            p.normal,
+            q.normal
+        );
+        // On the plane −x + 2y = 0.4, beyond the hull's upper face −x + 2y = 0.
+        let outside = [
+            Vec3::new(1.5, 0.95, 0.2),
+            Vec3::new(1.3, 0.85, 0.5),
+            Vec3::new(1.5, 0.95, 0.8),
+        ];
+        let across = [
+            Vec3::new(1.5, 0.0, 0.2),
+            Vec3::new(1.5, 0.5, 0.5),
+            Vec3::new(1.5, 0.0, 0.8),
+        ];
+        let run = |third: [Vec3; 3]| {
+            let tris = [
+                [floor[0], floor[1], floor[2]],
+                [floor[0], floor[2], floor[3]],
+                [wall[0], wall[1], wall[2]],
+                [wall[0], wall[2], wall[3]],
+                third,
+            ];
+            let bvh = Bvh::build(&tris);
+            let tri_face = [0, 0, 1, 1, 2];
+            let vis = Visibility {
+                bvh: &bvh,
+                tri_face: &tri_face,
+                polys: &[],
+                options: crate::viewfactor::VisibilityOptions::default(),
+                seed: 7,
+            };
+            vis.between(&p, 0, &q, 1, 99)
+        };
+        let (v, err, rays) = run(outside);
+        assert_eq!((v, err, rays), (1.0, 0.0, 0));
+        let (v, _, rays) = run(across);
+        assert!(
+            rays > 0 && v < 0.95 && v > 0.3,
+            "blocked fraction {v} by {rays} rays"
+        );
     }
 }
