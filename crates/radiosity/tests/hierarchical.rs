@@ -205,6 +205,11 @@ fn links_grow_about_linearly_with_leaves() {
 /// by the middle quarter square of the ceiling (E = 10 W/m²): many input polygons, so
 /// the cluster tree is used.
 fn tiled_box(k: usize) -> Scene {
+    common::quads(&tiled_box_quads(k))
+}
+
+/// The quads of [`tiled_box`]: (corners, reflectance, emitted exitance W/m²/π).
+fn tiled_box_quads(k: usize) -> Vec<([Vec3; 4], Rgb, Rgb)> {
     let mut quads = Vec::new();
     let h = 1.0 / k as f64;
     let v = |x: f64, y: f64, z: f64| radiosity::Vec3::new(x, y, z);
@@ -290,7 +295,7 @@ fn tiled_box(k: usize) -> Scene {
             ));
         }
     }
-    common::quads(&quads)
+    quads
 }
 
 /// Issue 5: clustering. A closed box of 6 k² input faces (k = 8, 16, 32: beyond the flat
@@ -320,17 +325,20 @@ fn clusters_keep_links_linear_in_input_faces() {
             h.links
         );
         // Many clustered faces lose more: 3.1e-3 at k = 8 and 7.8e-3 at k = 16 when this
-        // was written (a known gap: issue 12 asks for 1e-4 in closed scenes, which the
-        // uniform methods meet), the same loss as the escape bound below.
-        assert_outcome_closes(&format!("closed box k = {k}"), &o, 0.012);
+        // was written, 0.9e-3, 2.4e-3 and 0.8e-3 (k = 32) since each face's share of its
+        // clusters is bounded by what its own links leave (a known gap: issue 12 asks for
+        // 1e-4 in closed scenes, which the uniform methods meet), the same loss as the
+        // escape bound below.
+        assert_outcome_closes(&format!("closed box k = {k}"), &o, 0.005);
         // Closed: what "escapes" (Σ A B (1 − Σ_j F_ij) over the leaves) is the clusters'
         // approximation (they spread what they receive by projected area, blind to each
         // member's position). Regression: when refinement passes re-tested cluster links
         // by their own Monte Carlo factors, the links kept were biased low and 1.6–2.2 %
-        // escaped here; re-tested by the rule that made them, 0.3–0.8 %.
+        // escaped here; re-tested by the rule that made them, 0.3–0.8 %; with the members'
+        // shares bounded (`bound_cluster_credit`), 0.08–0.24 %.
         let esc = o.energy.undelivered.max_channel() / o.energy.emitted.max_channel();
         eprintln!("k = {k}: the closed box lets {:.2} % escape", 100.0 * esc);
-        assert!(esc.abs() < 0.012, "a closed box lets {esc} escape");
+        assert!(esc.abs() < 0.005, "a closed box lets {esc} escape");
         // Closed, every row sums to 1, so the area-weighted mean is 1 whatever the links
         // (each pair of faces is covered once and the factors are unbiased), unless the
         // links kept are a biased selection of their noisy estimates.
@@ -369,6 +377,67 @@ fn clusters_keep_links_linear_in_input_faces() {
             100.0 * d
         );
     }
+}
+
+/// The six outward-facing quads of the box [lo, hi] (m), reflectance `rho`.
+fn cuboid_quads(lo: Vec3, hi: Vec3, rho: Rgb) -> Vec<([Vec3; 4], Rgb, Rgb)> {
+    let v = Vec3::new;
+    let (x0, y0, z0, x1, y1, z1) = (lo.x, lo.y, lo.z, hi.x, hi.y, hi.z);
+    [
+        [v(x0, y0, z0), v(x1, y0, z0), v(x1, y0, z1), v(x0, y0, z1)],
+        [v(x0, y1, z0), v(x0, y1, z1), v(x1, y1, z1), v(x1, y1, z0)],
+        [v(x0, y0, z0), v(x0, y0, z1), v(x0, y1, z1), v(x0, y1, z0)],
+        [v(x1, y0, z0), v(x1, y1, z0), v(x1, y1, z1), v(x1, y0, z1)],
+        [v(x0, y0, z0), v(x0, y1, z0), v(x1, y1, z0), v(x1, y0, z0)],
+        [v(x0, y0, z1), v(x1, y0, z1), v(x1, y1, z1), v(x0, y1, z1)],
+    ]
+    .into_iter()
+    .map(|q| (q, rho, Rgb::ZERO))
+    .collect()
+}
+
+/// Issue 12: a cluster shares what it receives among its members by projected area,
+/// whatever each of them sees, so a face in a crevice — floor tiles 3 cm under a low
+/// slab, whose own links to the slab already cover most of their hemisphere — was
+/// credited with the far walls as well: row sums well above 1. Each face's share is now
+/// bounded by what its own links leave (`bound_cluster_credit`); what the clusters
+/// receive goes to the members with room for it, so the closed box still closes.
+#[test]
+fn faces_in_a_crevice_are_not_credited_through_clusters_with_more_than_they_see() {
+    let mut quads = tiled_box_quads(8);
+    quads.extend(cuboid_quads(
+        Vec3::new(0.3, 0.03, 0.3),
+        Vec3::new(0.7, 0.05, 0.7),
+        Rgb::splat(0.5),
+    ));
+    let scene = common::quads(&quads);
+    let o = hierarchical(
+        &scene,
+        MeshSettings::MaxElementSize(1.0 / 8.0),
+        Some(BOX_THRESHOLD),
+    );
+    let h = stats(&o);
+    assert!(h.clusters > 1, "the cluster tree is used: {h:?}");
+    let (worst, at) = o
+        .row_sums
+        .iter()
+        .enumerate()
+        .map(|(e, &r)| (r, e))
+        .fold((0.0, 0), |a, b| if b.0 > a.0 { b } else { a });
+    let over: f64 = (o.row_sums.iter().zip(&o.system.area))
+        .filter(|(r, _)| **r > 1.01)
+        .map(|(_, a)| a)
+        .sum();
+    eprintln!(
+        "largest row sum {worst:.4} (element {at} at {:?}); area over 1.01: {over:.4} m²",
+        o.mesh.element_centroid[at]
+    );
+    // Measured when written: without the bound 1.211 and 2.53 m² over 1.01 (of 6.35 m²);
+    // with it 1.039 and 0.69 m². Not yet the issue's 1.01 for every element: the bound
+    // is per face and direction-blind (see `bound_cluster_credit`).
+    assert!(worst < 1.06, "row sum {worst} at element {at}");
+    assert!(over < 1.0, "{over} m² of leaves with row sums above 1.01");
+    assert_outcome_closes("crevice box", &o, 0.012);
 }
 
 /// The hierarchy and its solution do not depend on the number of threads.

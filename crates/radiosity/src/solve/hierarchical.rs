@@ -14,7 +14,10 @@
 //! receives along a link is shared among its members in proportion to that (pushed down
 //! as an irradiance per axis bin), and what it sends is the members' radiosity weighted
 //! the same way. Scenes of many small triangles therefore start from one self-link of
-//! the root cluster, not n² links between input polygons.
+//! the root cluster, not n² links between input polygons. That share is blind to what
+//! each member sees, so after every refinement pass each face's projected areas are
+//! scaled down where its clusters would credit it with more of its hemisphere than its
+//! own links leave (`Hierarchical::bound_cluster_credit`).
 //!
 //! **Links.** Energy moves along links between nodes (elements or clusters) at whatever
 //! level suffices. A link between p and q is refined — the larger of the two is split
@@ -122,6 +125,8 @@ pub const DEFAULT_THRESHOLD: f64 = 1e-3;
 /// A leaf's row sum may exceed 1 by this before the links that credit it are split
 /// ([`Hierarchical::refine_all`], in scenes of at most [`FORCED_FACES`] faces).
 pub const ROW_SUM_SLACK: f64 = 1e-3;
+/// Rounds of [`Hierarchical::bound_cluster_credit`] after each refinement pass.
+const BOUND_ROUNDS: usize = 4;
 /// Scenes of more faces than this are not refined for row sums.
 pub const FORCED_FACES: usize = 20_000;
 
@@ -268,6 +273,9 @@ pub struct Hierarchical<'a> {
     link_time: std::time::Duration,
     /// Link factors computed by this rank.
     links_computed: usize,
+    /// Per face root: its projected areas on the six axis bins before
+    /// [`Hierarchical::bound_cluster_credit`] weighted them, m².
+    face_proj: Vec<[f64; 6]>,
 }
 
 /// What a step did.
@@ -397,7 +405,9 @@ impl<'a> Hierarchical<'a> {
             passes: 0,
             link_time: std::time::Duration::ZERO,
             links_computed: 0,
+            face_proj: Vec::new(),
         };
+        hr.face_proj = hr.nodes.iter().map(|nd| nd.proj).collect();
         hr.root = if n == 1 {
             0
         } else if n <= FLAT_FACES {
@@ -437,6 +447,7 @@ impl<'a> Hierarchical<'a> {
         let mut pending = Vec::new();
         hr.refine_self(hr.root, &mut pending);
         hr.links = hr.timed_links(&pending, comm);
+        hr.bound_cluster_credit();
         hr.push_pull();
         Ok(hr)
     }
@@ -1120,9 +1131,116 @@ impl<'a> Hierarchical<'a> {
         kept.extend(new);
         self.links = kept;
         if changed {
+            self.bound_cluster_credit();
             self.push_pull();
         }
         changed
+    }
+
+    /// Weight each face's share of what its clusters receive and send so that no face is
+    /// credited through clusters with more of its hemisphere than its own links leave.
+    ///
+    /// A cluster shares what arrives along a link among its members by projected area
+    /// toward the source, whatever they see: a small face in a crevice, whose own
+    /// element links already cover most of its hemisphere, is credited as if it saw
+    /// the far source as well as the cluster's average member does.
+    /// With unit radiosity everywhere, a leaf's row sum is `E_L`, from links at its
+    /// element and above, plus `C_F`, from its face's clusters (the same for every
+    /// leaf of a face). A face whose area-weighted `C_F` exceeds what its leaves leave,
+    /// `Σ A_L max(0, 1 − E_L) / Σ A_L`, has its projected areas scaled down by the
+    /// ratio — for sending as for receiving, so every link's `S` stays one number for
+    /// both directions and what a cluster receives still goes to its members in full,
+    /// now to the ones with room for it. The scaling is redone from 1 after every
+    /// refinement pass, in [`BOUND_ROUNDS`] rounds (each lifts the others' shares).
+    ///
+    /// Measured (release, 2 threads): `builtin:interior:1 --hr-threshold 0.01`, leaves
+    /// with row sums above 1.01 from 10 753 (100.3 of 371.4 m²) to 6 728 (92.8 m²), the
+    /// largest 1.771 → 1.583, closure error 1.67e-2 → 1.64e-2, 21.4 → 22.1 s;
+    /// `validation/scenes/two_rooms --solver hierarchical` largest 1.274 → 1.049, its
+    /// image the same (4.48 → 4.47 %); the tiled closed boxes of
+    /// `tests/hierarchical.rs` lose 0.09–0.24 % instead of 0.31–0.78 %. Still not the
+    /// issue's 1.01 for every leaf: the bound is per face (every leaf of a face gets
+    /// the same cluster credit) and blind to direction.
+    fn bound_cluster_credit(&mut self) {
+        if self.clusters.is_empty() {
+            return;
+        }
+        let faces = self.n_faces;
+        let mut share = vec![1.0f64; faces];
+        self.apply_shares(&share);
+        let ones = vec![Rgb::ONE; self.nodes.len()];
+        let leaf_face = self.leaf_faces();
+        for _ in 0..BOUND_ROUNDS {
+            let m: Vec<Bins> = self
+                .nodes
+                .iter()
+                .filter(|n| n.cluster != NONE)
+                .map(|n| n.proj.map(|p| Rgb::ONE * p))
+                .collect();
+            let (h, g) = self.gather(&ones, &m);
+            let total = self.push(&h, &g);
+            let own = self.push(&h, &vec![NO_BINS; self.clusters.len()]);
+            let mut room = vec![0.0f64; faces];
+            let mut credit = vec![0.0f64; faces];
+            let mut area = vec![0.0f64; faces];
+            for &(i, f) in &leaf_face {
+                let (i, f) = (i as usize, f as usize);
+                let a = self.nodes[i].area;
+                let e = own[i].0[0];
+                room[f] += a * (1.0 - e).max(0.0);
+                credit[f] += a * (total[i].0[0] - e);
+                area[f] += a;
+            }
+            let mut changed = false;
+            for f in 0..faces {
+                if credit[f] > room[f] * (1.0 + ROW_SUM_SLACK) && credit[f] > 0.0 {
+                    share[f] *= room[f] / credit[f];
+                    changed = true;
+                }
+            }
+            if !changed {
+                break;
+            }
+            self.apply_shares(&share);
+        }
+    }
+
+    /// (leaf node, face root) for every leaf element.
+    fn leaf_faces(&self) -> Vec<(u32, u32)> {
+        let mut out = Vec::new();
+        let mut stack: Vec<(u32, u32)> = (0..self.n_faces as u32).map(|f| (f, f)).collect();
+        while let Some((i, f)) = stack.pop() {
+            let nd = &self.nodes[i as usize];
+            if nd.count == 0 {
+                out.push((i, f));
+            }
+            for k in nd.first..nd.first + nd.count {
+                stack.push((self.kids[k as usize], f));
+            }
+        }
+        out
+    }
+
+    /// Face roots' projected areas scaled by `share` (per face root), and every
+    /// cluster's the sum of its children's.
+    fn apply_shares(&mut self, share: &[f64]) {
+        for (f, s) in share.iter().enumerate() {
+            self.nodes[f].proj = self.face_proj[f].map(|p| p * s);
+        }
+        for i in self.n_faces..self.nodes.len() {
+            if self.nodes[i].cluster == NONE {
+                continue;
+            }
+            let nd = &self.nodes[i];
+            let mut proj = [0.0; 6];
+            for k in nd.first..nd.first + nd.count {
+                let kid = self.kids[k as usize] as usize;
+                for (b, p) in proj.iter_mut().zip(self.nodes[kid].proj) {
+                    *b += p;
+                }
+            }
+            self.nodes[i].proj = proj;
+        }
     }
 
     /// Effective radiosity a node sends toward `d` (unit), W/m².
