@@ -263,3 +263,40 @@ fn render_and_export_under_mpirun_write_the_single_process_files() {
     assert!(dir.read("one.png") == dir.read("two.png"));
     assert!(dir.read("one.ply") == dir.read("two.ply"));
 }
+
+/// Light groups under `mpirun -np 2`: `photometry --dim panel=0.5` of the two-group room
+/// (a ceiling panel and an IES luminaire, each its own group) writes the single
+/// process's per-element illuminance byte for byte (the distributed Jacobi solves every
+/// group on the ranks' rows, and the groups are combined after).
+#[test]
+fn light_groups_under_mpirun_are_the_single_process_groups() {
+    let dir = TempDir::new("mpi-light-groups");
+    common::light_groups::write_scene(&dir, 1000.0, true);
+    let args = |out: &'static str| {
+        [
+            "photometry",
+            "scene.toml",
+            "--solver",
+            "jacobi",
+            "--dim",
+            "panel=0.5",
+            "--elements-csv",
+            out,
+            "--threads",
+            "1",
+        ]
+    };
+    let plain = radiosity(&dir, &args("one.csv"));
+    plain.assert_ok();
+    plain.assert_stderr_has("light groups: panel × 0.5, lum × 1");
+    let one = dir.read("one.csv");
+    let rows = one.iter().filter(|&&b| b == b'\n').count();
+    assert!(rows > 50, "{rows} rows");
+    let run = mpirun(&dir, 2, &args("np2.csv"), &[]);
+    run.assert_ok();
+    run.assert_stderr_has("rank 1/2: solve done");
+    assert!(
+        dir.read("np2.csv") == one,
+        "-np 2: the illuminance CSV differs from the single run's"
+    );
+}

@@ -3,6 +3,7 @@
 
 #![allow(dead_code)] // each test crate uses its own part
 
+pub mod light_groups;
 pub mod matrix;
 
 use std::collections::BTreeSet;
