@@ -131,7 +131,7 @@ fn assert_outcome_closes(what: &str, o: &radiosity::pipeline::Outcome, limit: f6
 }
 
 /// The hierarchical solver's closure limit: its clusters spread what they receive by
-/// projected area, and 1.3e-3 of the power goes undelivered in a closed furnished room
+/// projected area, and 1.9e-3 of the power goes undelivered in a closed furnished room
 /// (tests/contacts.rs); the uniform methods are held to 1e-3.
 const HR_CLOSURE_LIMIT: f64 = 2e-3;
 

@@ -123,8 +123,18 @@ impl HierarchicalConfig {
 pub const DEFAULT_THRESHOLD: f64 = 1e-3;
 
 /// A leaf's row sum may exceed 1 by this before the links that credit it are split
-/// ([`Hierarchical::refine_all`], in scenes of at most [`FORCED_FACES`] faces).
-pub const ROW_SUM_SLACK: f64 = 1e-3;
+/// ([`Hierarchical::refine_all`], in scenes of at most [`FORCED_FACES`] faces): the
+/// self-check's own limit ([`crate::selfcheck::ROW_SUM_LIMIT`]). At 1e-3 it chased the
+/// noise of the sampled visible fractions (their target error is 1.5 %): on
+/// `validation/scenes/two_rooms --solver hierarchical` 28.9 M links and 141 s against
+/// 12.1 M and 71 s at 1e-2, the largest row sum 1.049 against 1.042 and the image 4.47
+/// against 4.42 %; the closed furnished room of `tests/contacts.rs` then lets 1.9e-3
+/// escape instead of 1.3e-3 (5e-2: 2.0 M links, 18.5 s, but 3.7e-3 there and row sums
+/// up to 1.028 on the adversarial scenes; no splitting at all: 5.8 %, row sums 1.44).
+pub const ROW_SUM_SLACK: f64 = 1e-2;
+/// How far a face's cluster credit may exceed its room before
+/// [`Hierarchical::bound_cluster_credit`] scales its share.
+const CREDIT_SLACK: f64 = 1e-3;
 /// Rounds of [`Hierarchical::bound_cluster_credit`] after each refinement pass.
 const BOUND_ROUNDS: usize = 4;
 /// Scenes of more faces than this are not refined for row sums.
@@ -1193,7 +1203,7 @@ impl<'a> Hierarchical<'a> {
             }
             let mut changed = false;
             for f in 0..faces {
-                if credit[f] > room[f] * (1.0 + ROW_SUM_SLACK) && credit[f] > 0.0 {
+                if credit[f] > room[f] * (1.0 + CREDIT_SLACK) && credit[f] > 0.0 {
                     share[f] *= room[f] / credit[f];
                     changed = true;
                 }
