@@ -46,6 +46,9 @@ CTRL_C = textwrap.dedent(
     import os, signal, threading, time, warnings
     import radiosity as rad
     warnings.simplefilter("ignore")
+    # Python leaves SIGINT ignored when it started ignored (a background job of a
+    # shell without job control): restore the handler that raises KeyboardInterrupt.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     scene = rad.cornell_box()
     sent = []
     def fire():

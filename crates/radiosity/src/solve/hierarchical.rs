@@ -1178,16 +1178,9 @@ impl<'a> Hierarchical<'a> {
         let faces = self.n_faces;
         let mut share = vec![1.0f64; faces];
         self.apply_shares(&share);
-        let ones = vec![Rgb::ONE; self.nodes.len()];
         let leaf_face = self.leaf_faces();
         for _ in 0..BOUND_ROUNDS {
-            let m: Vec<Bins> = self
-                .nodes
-                .iter()
-                .filter(|n| n.cluster != NONE)
-                .map(|n| n.proj.map(|p| Rgb::ONE * p))
-                .collect();
-            let (h, g) = self.gather(&ones, &m);
+            let (h, g) = self.unit_gather();
             let total = self.push(&h, &g);
             let own = self.push(&h, &vec![NO_BINS; self.clusters.len()]);
             let mut room = vec![0.0f64; faces];
@@ -1452,6 +1445,13 @@ impl<'a> Hierarchical<'a> {
     /// `Σ_j F_ij` of every leaf over its own and its ancestors' links (other entries:
     /// meaningless): the irradiance a unit radiosity everywhere would give.
     pub fn row_sums(&self) -> Vec<f64> {
+        let (h, g) = self.unit_gather();
+        self.push(&h, &g).into_iter().map(|r| r.0[0]).collect()
+    }
+
+    /// [`Hierarchical::gather`] of unit radiosity everywhere (clusters' bins: their
+    /// projected areas), before the push.
+    fn unit_gather(&self) -> (Vec<Rgb>, Vec<Bins>) {
         let ones = vec![Rgb::ONE; self.nodes.len()];
         let m: Vec<Bins> = self
             .nodes
@@ -1460,8 +1460,7 @@ impl<'a> Hierarchical<'a> {
             .map(|n| n.proj.map(|p| Rgb::ONE * p))
             .collect();
         // `m` above is in node order of clusters, which is cluster index order.
-        let (h, g) = self.gather(&ones, &m);
-        self.push(&h, &g).into_iter().map(|r| r.0[0]).collect()
+        self.gather(&ones, &m)
     }
 
     /// The leaf containing a point of face `f` (m): its radiosity and irradiance (W/m²)
