@@ -379,23 +379,6 @@ fn clusters_keep_links_linear_in_input_faces() {
     }
 }
 
-/// The six outward-facing quads of the box [lo, hi] (m), reflectance `rho`.
-fn cuboid_quads(lo: Vec3, hi: Vec3, rho: Rgb) -> Vec<([Vec3; 4], Rgb, Rgb)> {
-    let v = Vec3::new;
-    let (x0, y0, z0, x1, y1, z1) = (lo.x, lo.y, lo.z, hi.x, hi.y, hi.z);
-    [
-        [v(x0, y0, z0), v(x1, y0, z0), v(x1, y0, z1), v(x0, y0, z1)],
-        [v(x0, y1, z0), v(x0, y1, z1), v(x1, y1, z1), v(x1, y1, z0)],
-        [v(x0, y0, z0), v(x0, y0, z1), v(x0, y1, z1), v(x0, y1, z0)],
-        [v(x1, y0, z0), v(x1, y1, z0), v(x1, y1, z1), v(x1, y0, z1)],
-        [v(x0, y0, z0), v(x0, y1, z0), v(x1, y1, z0), v(x1, y0, z0)],
-        [v(x0, y0, z1), v(x1, y0, z1), v(x1, y1, z1), v(x0, y1, z1)],
-    ]
-    .into_iter()
-    .map(|q| (q, rho, Rgb::ZERO))
-    .collect()
-}
-
 /// Issue 12: a cluster shares what it receives among its members by projected area,
 /// whatever each of them sees, so a face in a crevice — floor tiles 3 cm under a low
 /// slab, whose own links to the slab already cover most of their hemisphere — was
@@ -404,13 +387,14 @@ fn cuboid_quads(lo: Vec3, hi: Vec3, rho: Rgb) -> Vec<([Vec3; 4], Rgb, Rgb)> {
 /// receive goes to the members with room for it, so the closed box still closes.
 #[test]
 fn faces_in_a_crevice_are_not_credited_through_clusters_with_more_than_they_see() {
-    let mut quads = tiled_box_quads(8);
-    quads.extend(cuboid_quads(
-        Vec3::new(0.3, 0.03, 0.3),
-        Vec3::new(0.7, 0.05, 0.7),
-        Rgb::splat(0.5),
-    ));
-    let scene = common::quads(&quads);
+    let mut b = Builder::new();
+    for (q, rho, e) in tiled_box_quads(8) {
+        let m = b.material(rho, e);
+        b.poly(m, &q);
+    }
+    let slab = b.material(Rgb::splat(0.5), Rgb::ZERO);
+    b.cuboid(slab, Vec3::new(0.3, 0.03, 0.3), Vec3::new(0.7, 0.05, 0.7));
+    let scene = b.build();
     let o = hierarchical(
         &scene,
         MeshSettings::MaxElementSize(1.0 / 8.0),

@@ -379,6 +379,7 @@ impl<'a> Hierarchical<'a> {
         for (nd, d) in nodes.iter().zip(&direct) {
             emitted += *d * nd.area;
         }
+        let face_proj = nodes.iter().map(|nd| nd.proj).collect();
         let mut hr = Hierarchical {
             config,
             bvh,
@@ -415,9 +416,8 @@ impl<'a> Hierarchical<'a> {
             passes: 0,
             link_time: std::time::Duration::ZERO,
             links_computed: 0,
-            face_proj: Vec::new(),
+            face_proj,
         };
-        hr.face_proj = hr.nodes.iter().map(|nd| nd.proj).collect();
         hr.root = if n == 1 {
             0
         } else if n <= FLAT_FACES {
@@ -1185,14 +1185,12 @@ impl<'a> Hierarchical<'a> {
             let own = self.push(&h, &vec![NO_BINS; self.clusters.len()]);
             let mut room = vec![0.0f64; faces];
             let mut credit = vec![0.0f64; faces];
-            let mut area = vec![0.0f64; faces];
             for &(i, f) in &leaf_face {
                 let (i, f) = (i as usize, f as usize);
                 let a = self.nodes[i].area;
                 let e = own[i].0[0];
                 room[f] += a * (1.0 - e).max(0.0);
                 credit[f] += a * (total[i].0[0] - e);
-                area[f] += a;
             }
             let mut changed = false;
             for f in 0..faces {

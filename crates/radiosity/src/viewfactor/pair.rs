@@ -545,6 +545,9 @@ impl Visibility<'_> {
     }
 }
 
+/// Most triangles examined by [`separated`] for one pair before rays are cast anyway.
+const SEPARATION_BUDGET: usize = 16;
+
 /// Whether triangle `tri` cannot meet any ray this module casts between `p` and `q`: a
 /// ray leaves a point of p into p's front (`cos θ_p > 0`) and reaches a point of q from
 /// q's front (`cos θ_q > 0`), so every point of it strictly between its ends lies in
@@ -554,9 +557,6 @@ impl Visibility<'_> {
 /// tessellation all lie behind its plane, and a room's walls have every pair inside on
 /// their front. A test on the separating planes of the three (exact; the rays it saves
 /// would all have missed).
-/// Most triangles examined by [`separated`] for one pair before rays are cast anyway.
-const SEPARATION_BUDGET: usize = 16;
-
 fn separated(tri: &[Vec3; 3], p: &Poly, q: &Poly, hair: f64) -> bool {
     let behind = |poly: &Poly| {
         tri.iter()
