@@ -381,3 +381,75 @@ fn a_glass_slab_transmits_one_minus_r_over_one_plus_r_at_normal_incidence() {
         l.0[0]
     );
 }
+
+#[test]
+fn gathered_by_rays_the_indirect_light_at_a_point_contact_follows_each_points_own_gather() {
+    // A 4 × 3 × 4 m room lit by a panel facing its ceiling, a sphere of 48 × 24 facets
+    // (1 152 faces, more than GATHER_HEMICUBE_FACES: the vertices gather the indirect
+    // irradiance by rays) resting on the floor, seen from the side at the contact. The
+    // reference is the same render with 64 × 64 indirect rays from every shading point;
+    // the direct term is the same in both (the same shadow rays), so the difference is
+    // the default's indirect estimate alone, compared over 4 × 4-pixel blocks (mean
+    // absolute difference over the mean). Interpolating the vertices' values across the
+    // elements where they disagree (the floor around the contact, the sphere's
+    // underside) was 1.80 % off; gathering from those points themselves, 1.07 %.
+    use radiosity::pipeline::{solve, Config, Silent};
+    use radiosity::render::raytrace::GATHER_HEMICUBE_FACES;
+    let mut b = common::Builder::new();
+    let white = b.material(Rgb::splat(0.7), Rgb::ZERO);
+    let red = b.material(Rgb::new(0.7, 0.2, 0.1), Rgb::ZERO);
+    let lamp = b.material(Rgb::ZERO, Rgb::splat(10.0));
+    b.room(white, Vec3::new(4.0, 3.0, 4.0));
+    b.object("room");
+    // Facing up: the floor and the sphere see only light that the ceiling reflects.
+    b.quad(lamp, Vec3::new(1.7, 2.5, 1.7), Vec3::Z * 0.6, Vec3::X * 0.6);
+    b.object("lamp");
+    b.sphere(red, Vec3::new(2.0, 0.5, 2.0), 0.5, 48, 24);
+    b.object("sphere");
+    let scene = b.build();
+    assert!(scene.geometry().faces.len() > GATHER_HEMICUBE_FACES);
+    let config = Config {
+        mesh: MeshSettings::TargetElements(3000),
+        ..Config::default()
+    };
+    let out = solve(&scene, &config, &Silent).expect("solves");
+    let cam = Camera::look_at(
+        Vec3::new(3.6, 0.4, 2.4),
+        Vec3::new(2.0, 0.05, 2.0),
+        Vec3::Y,
+        40.0,
+    )
+    .unwrap();
+    let image = |indirect_samples: usize| {
+        let shading = Shading::FinalGather(GatherSettings {
+            indirect_samples,
+            ..GatherSettings::default()
+        });
+        let tracer = Tracer::new(&scene, &out.mesh, &out.solution, shading).unwrap();
+        tracer.render(&cam, &settings(32, 32, 1, shading))
+    };
+    let (ours, reference) = (image(0), image(64));
+    // Over 4 × 4-pixel blocks, which average out most of both estimates' noise.
+    let block = |img: &radiosity::render::Image, bx: usize, by: usize| {
+        let mut s = 0.0;
+        for y in 4 * by..4 * by + 4 {
+            for x in 4 * bx..4 * bx + 4 {
+                s += img.get(x, y).sum();
+            }
+        }
+        s
+    };
+    let (mut diff, mut sum) = (0.0, 0.0);
+    for by in 0..8 {
+        for bx in 0..8 {
+            diff += (block(&ours, bx, by) - block(&reference, bx, by)).abs();
+            sum += block(&reference, bx, by);
+        }
+    }
+    let off = diff / sum;
+    println!("mean |default - per-point gather| / mean = {off:.4}");
+    assert!(
+        off < 0.014,
+        "the default's indirect light is {off:.4} off the per-point gather"
+    );
+}

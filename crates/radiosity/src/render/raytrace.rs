@@ -20,8 +20,11 @@
 //!     ([`crate::photometry::direct::illuminance_lux`], in W/m² as the solve takes it);
 //!   - *indirect*, the light reflected by the scene: either by cosine-weighted stratified
 //!     rays into the solution (each hit contributing `B − E` there), or, with zero rays,
-//!     interpolated from the mesh as the solution's own irradiance less its direct part
-//!     computed the same way at the elements (deterministic, smooth).
+//!     interpolated from values gathered at the mesh vertices: a hemicube at every vertex
+//!     (deterministic, free of noise), or in scenes of more than
+//!     [`GATHER_HEMICUBE_FACES`] faces [`GATHER_RAYS`] rays from each vertex when a pixel
+//!     first needs it, and where an element's vertex values spread by more than
+//!     a tenth (`INDIRECT_SPREAD`), as many rays from the shading point itself.
 //!
 //!   Shadows and the light's falloff are then resolved per pixel, not per element.
 //!
@@ -151,6 +154,12 @@ pub const GATHER_RAYS: usize = 256;
 /// Relative spread of the unoccluded direct irradiance over a pixel's hit points beyond
 /// which its direct term is averaged over the points rather than taken at their mean.
 const AREA_SPREAD: f64 = 0.02;
+/// With the indirect irradiance gathered at vertices by rays: relative spread of the
+/// values at an element's vertices beyond which a shading point gathers its own
+/// ([`GATHER_RAYS`] rays) instead of interpolating them. On the curved validation scene
+/// (spheres, a torus and a cone on a floor): 1.05 % -> 0.61 % relative RMSE, render
+/// 1.40 -> 1.68 s; 0.05: 0.57 %, 2.3 s; 0.2: 0.76 %.
+const INDIRECT_SPREAD: f64 = 0.1;
 /// At most this many points per face and pixel for that average.
 const AREA_POINTS: usize = 25;
 
@@ -612,6 +621,7 @@ impl<'a> Tracer<'a> {
             // and its value would darken the visible surface around it.
             let loc = self.mesh.locate(FaceId(f), x);
             let (mut sum, mut wsum, mut all) = (Rgb::ZERO, 0.0, Rgb::ZERO);
+            let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
             for k in 0..4 {
                 let w = loc.weights[k];
                 if w != 0.0 {
@@ -620,8 +630,21 @@ impl<'a> Tracer<'a> {
                     if valid {
                         sum += h * w;
                         wsum += w;
+                        lo = lo.min(h.sum());
+                        hi = hi.max(h.sum());
                     }
                 }
+            }
+            // Gathered by rays, the vertices' values are estimates of GATHER_RAYS rays
+            // each: where they disagree, the irradiance is not linear over the element (a
+            // concave tessellated surface, a point contact), and as many rays from x
+            // itself are no noisier than one vertex and free of the interpolation's bias.
+            // (Hemicube values are free of noise, and rays would add it.)
+            if wsum > 1e-6
+                && matches!(self.vertex_indirect, VertexIndirect::Lazy { .. })
+                && hi - lo > INDIRECT_SPREAD * (sum.sum() / wsum)
+            {
+                return self.indirect(f, x, GATHER_RAYS.isqrt(), seed);
             }
             return if wsum > 1e-6 { sum / wsum } else { all };
         }
