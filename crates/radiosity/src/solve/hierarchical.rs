@@ -17,7 +17,10 @@
 //! the root cluster, not n² links between input polygons. That share is blind to what
 //! each member sees, so after every refinement pass each face's projected areas are
 //! scaled down where its clusters would credit it with more of its hemisphere than its
-//! own links leave (`Hierarchical::bound_cluster_credit`).
+//! own links leave (`Hierarchical::bound_cluster_credit`). In the same way an element's
+//! children share what they inherit from it (its links' and its ancestors' irradiance)
+//! by the room their own links leave, instead of equally
+//! (`Hierarchical::bound_inherited`).
 //!
 //! **Links.** Energy moves along links between nodes (elements or clusters) at whatever
 //! level suffices. A link between p and q is refined — the larger of the two is split
@@ -135,6 +138,9 @@ pub const ROW_SUM_SLACK: f64 = 1e-2;
 /// How far a face's cluster credit may exceed its room before
 /// [`Hierarchical::bound_cluster_credit`] scales its share.
 const CREDIT_SLACK: f64 = 1e-3;
+/// Excess (area-weighted, relative to what is passed down) below which
+/// [`Hierarchical::bound_inherited`] leaves an element's children their equal shares.
+const INHERIT_SLACK: f64 = 1e-6;
 /// Rounds of [`Hierarchical::bound_cluster_credit`] after each refinement pass.
 const BOUND_ROUNDS: usize = 4;
 /// Scenes of more faces than this are not refined for row sums.
@@ -286,6 +292,11 @@ pub struct Hierarchical<'a> {
     /// Per face root: its projected areas on the six axis bins before
     /// [`Hierarchical::bound_cluster_credit`] weighted them, m².
     face_proj: Vec<[f64; 6]>,
+    /// Per element node: the factor on what it inherits from its parent (the parent's
+    /// irradiance from above and its own links), 1 but where
+    /// [`Hierarchical::bound_inherited`] moved credit between siblings; the area-weighted
+    /// mean over a node's children is 1.
+    inherit: Vec<f64>,
 }
 
 /// What a step did.
@@ -394,6 +405,7 @@ impl<'a> Hierarchical<'a> {
             direct,
             h: vec![Rgb::ZERO; n],
             h_total: vec![Rgb::ZERO; n],
+            inherit: vec![1.0; n],
             nodes,
             kids: Vec::new(),
             clusters: Vec::new(),
@@ -457,7 +469,7 @@ impl<'a> Hierarchical<'a> {
         let mut pending = Vec::new();
         hr.refine_self(hr.root, &mut pending);
         hr.links = hr.timed_links(&pending, comm);
-        hr.bound_cluster_credit();
+        hr.bound_credit();
         hr.push_pull();
         Ok(hr)
     }
@@ -514,6 +526,7 @@ impl<'a> Hierarchical<'a> {
         self.direct.push(Rgb::ZERO);
         self.h.push(Rgb::ZERO);
         self.h_total.push(Rgb::ZERO);
+        self.inherit.push(1.0);
         id
     }
 
@@ -687,6 +700,7 @@ impl<'a> Hierarchical<'a> {
             self.b.push(parent_b);
             self.h.push(Rgb::ZERO);
             self.h_total.push(Rgb::ZERO);
+            self.inherit.push(1.0);
         }
         let nd = &mut self.nodes[i as usize];
         nd.first = first;
@@ -1141,10 +1155,111 @@ impl<'a> Hierarchical<'a> {
         kept.extend(new);
         self.links = kept;
         if changed {
-            self.bound_cluster_credit();
+            self.bound_credit();
             self.push_pull();
         }
         changed
+    }
+
+    /// Both bounds on what a leaf is credited with beyond its own links, after the links
+    /// change: the clusters' share per face, then the ancestors' share per element.
+    fn bound_credit(&mut self) {
+        self.inherit.iter_mut().for_each(|x| *x = 1.0);
+        self.bound_cluster_credit();
+        self.bound_inherited();
+    }
+
+    /// Share what an element's children inherit from it (its own links' and its
+    /// ancestors' irradiance, W/m², the same for every child) by the room their own
+    /// links leave, keeping its area-weighted total.
+    ///
+    /// A link at an element gives every part of it the element's mean factor. A part that
+    /// its own finer links already credit with most of its hemisphere (a strip of floor
+    /// beside an object, whose underside it sees) then gets more than it can see, and the
+    /// other parts less. With unit radiosity, child c of an element that passes down `I`
+    /// can take `r_c = 1 − D_c` (D_c: the largest credit of c's own links along any path
+    /// to one of its leaves); where `I > r_c`, c gets `r_c` and the excess goes to its
+    /// siblings with room to spare, in proportion to it (back to the capped ones, in
+    /// proportion to their excess, where the room is not enough). What a child sends
+    /// along its ancestors' links is weighted the same way in the pull, so S stays one
+    /// number both ways and the energy a link carries is unchanged.
+    ///
+    /// Measured against equal shares (release, 2 threads, each pair run side by side but
+    /// the last): the closed furnished room of `tests/contacts.rs` lets 4.7e-4 of its
+    /// power escape instead of 1.9e-3; `builtin:cornell --solver hierarchical` 278 k
+    /// links instead of 353 k (fewer are split for row sums), largest row sum 1.0062
+    /// against 1.0089, 2.7 against 3.0 s; `validation/scenes/interior`'s default render
+    /// largest row sum 1.284 against 1.323, closure error 5.6e-4 against 1.0e-3, the
+    /// same time; `builtin:interior:1 --hr-threshold 0.01` leaves above 1.01 from 6 728
+    /// (92.8 m²) to 3 878 (37.3 m²); `validation/scenes/two_rooms --solver hierarchical`
+    /// 4.0 M links, 33.9 s, image 4.25 % (with equal shares, the day before: 12.1 M
+    /// links, 71 s, 4.42 %). What it cannot move: a group of siblings none of which has
+    /// room (a floor element wholly under an object's underside).
+    fn bound_inherited(&mut self) {
+        let n = self.nodes.len();
+        let (h, g) = self.unit_gather();
+        let total = self.push(&h, &g);
+        // D: a node's own links plus the largest D below (children come after parents).
+        let mut down = vec![0.0f64; n];
+        for i in (0..n).rev() {
+            let nd = &self.nodes[i];
+            if nd.is_cluster() {
+                continue;
+            }
+            let below = (nd.first..nd.first + nd.count)
+                .map(|k| down[self.kids[k as usize] as usize])
+                .fold(0.0f64, f64::max);
+            down[i] = h[i].0[0] + below;
+        }
+        // What each element passes down, top-down from the face roots.
+        let mut here = vec![0.0f64; n];
+        let mut room = Vec::new();
+        for i in 0..n {
+            let nd = &self.nodes[i];
+            if nd.is_cluster() {
+                continue;
+            }
+            if i < self.n_faces {
+                here[i] = total[i].0[0];
+            }
+            if nd.count == 0 {
+                continue;
+            }
+            let big_i = here[i];
+            let kids: Vec<usize> = (nd.first..nd.first + nd.count)
+                .map(|k| self.kids[k as usize] as usize)
+                .collect();
+            room.clear();
+            room.extend(kids.iter().map(|&c| (1.0 - down[c]).max(0.0)));
+            let (mut excess, mut spare) = (0.0, 0.0);
+            for (&c, &r) in kids.iter().zip(&room) {
+                let a = self.nodes[c].area;
+                if r < big_i {
+                    excess += a * (big_i - r);
+                } else {
+                    spare += a * (r - big_i);
+                }
+            }
+            if big_i > 0.0 && excess > INHERIT_SLACK * big_i * nd.area {
+                for (&c, &r) in kids.iter().zip(&room) {
+                    let alpha = if r < big_i {
+                        if spare >= excess {
+                            r / big_i
+                        } else {
+                            (r + (big_i - r) * (excess - spare) / excess) / big_i
+                        }
+                    } else if spare >= excess {
+                        1.0 + (excess / spare) * (r - big_i) / big_i
+                    } else {
+                        r / big_i
+                    };
+                    self.inherit[c] = alpha;
+                }
+            }
+            for &c in &kids {
+                here[c] = big_i * self.inherit[c] + h[c].0[0];
+            }
+        }
     }
 
     /// Weight each face's share of what its clusters receive and send so that no face is
@@ -1342,7 +1457,7 @@ impl<'a> Hierarchical<'a> {
             (0..faces as u32).map(|f| (f, total[f as usize])).collect();
         while let Some((i, above)) = stack.pop() {
             let nd = &self.nodes[i as usize];
-            let here = above + h[i as usize];
+            let here = above * self.inherit[i as usize] + h[i as usize];
             total[i as usize] = here;
             for k in nd.first..nd.first + nd.count {
                 stack.push((self.kids[k as usize], here));
@@ -1401,7 +1516,9 @@ impl<'a> Hierarchical<'a> {
             for k in first..first + count {
                 let c = self.kids[k as usize];
                 let bc = self.pull_element(c);
-                sum += bc * self.nodes[c as usize].area;
+                // Weighted as it receives (`inherit`), so that each link's transfer stays
+                // one S both ways.
+                sum += bc * (self.nodes[c as usize].area * self.inherit[c as usize]);
             }
             sum * (1.0 / area)
         };
@@ -1654,5 +1771,48 @@ mod tests {
         assert!(hr.links.len() < n * n / 4, "{} links", hr.links.len());
         assert!((total / 3.0 - 1.0).abs() < 0.01, "Σ S = {total}");
         assert!((mc / exact - 1.0).abs() < 0.01, "{mc} vs {exact}");
+    }
+
+    /// On the Cornell box solved to the end: every element passes down to its children
+    /// what it would with equal shares (`Σ A_c α_c = A_p`, an identity of the
+    /// construction, checked against slips in it), the bound moved credit somewhere, and
+    /// it leaves fewer leaves above a row sum of 1.01, and no larger a largest row sum,
+    /// than equal shares give the same links.
+    #[test]
+    fn children_share_what_they_inherit_by_their_room_and_keep_its_total() {
+        let scene = crate::scene::cornell_box();
+        let (tris, tf) = scene.triangles();
+        let bvh = Bvh::build(&tris);
+        let c = HierarchicalConfig::for_scene(&scene, 0.02);
+        let mut hr = Hierarchical::new(&scene, c, &bvh, &tf, 1e-4).unwrap();
+        for _ in 0..200 {
+            if hr.converged() {
+                break;
+            }
+            hr.step();
+        }
+        assert!(hr.converged());
+        let mut moved = 0;
+        for nd in hr
+            .nodes
+            .iter()
+            .filter(|nd| !nd.is_cluster() && nd.count > 0)
+        {
+            let kids = (nd.first..nd.first + nd.count).map(|k| hr.kids[k as usize] as usize);
+            let sum: f64 = kids.clone().map(|k| hr.nodes[k].area * hr.inherit[k]).sum();
+            assert!((sum / nd.area - 1.0).abs() < 1e-9, "{sum} vs {}", nd.area);
+            moved += kids.filter(|&k| hr.inherit[k] != 1.0).count();
+        }
+        let over = |rs: &[f64]| {
+            let leaves = (0..hr.nodes.len()).filter(|&i| hr.nodes[i].is_leaf());
+            let count = leaves.clone().filter(|&i| rs[i] > 1.01).count();
+            (count, leaves.map(|i| rs[i]).fold(0.0, f64::max))
+        };
+        let bounded = over(&hr.row_sums());
+        hr.inherit.iter_mut().for_each(|x| *x = 1.0);
+        let equal = over(&hr.row_sums());
+        eprintln!("{moved} children moved; leaves over 1.01 and largest: {bounded:?} against equal shares {equal:?}");
+        assert!(moved > 0);
+        assert!(bounded.0 < equal.0 && bounded.1 <= equal.1 + 1e-12);
     }
 }
