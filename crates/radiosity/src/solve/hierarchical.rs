@@ -128,8 +128,8 @@ pub const DEFAULT_THRESHOLD: f64 = 1e-3;
 /// A leaf's row sum may exceed 1 by this before the links that credit it are split
 /// ([`Hierarchical::refine_all`], in scenes of at most [`FORCED_FACES`] faces): the
 /// self-check's own limit ([`crate::selfcheck::ROW_SUM_LIMIT`]). Measured before
-/// [`Hierarchical::bound_inherited`], which leaves fewer leaves to split: at 1e-3 it chased the
-/// noise of the sampled visible fractions (their target error is 1.5 %): on
+/// [`Hierarchical::bound_inherited`], which leaves fewer leaves to split: at 1e-3 it
+/// chased the noise of the sampled visible fractions (their target error is 1.5 %): on
 /// `validation/scenes/two_rooms --solver hierarchical` 28.9 M links and 141 s against
 /// 12.1 M and 71 s at 1e-2, the largest row sum 1.049 against 1.042 and the image 4.47
 /// against 4.42 %; the closed furnished room of `tests/contacts.rs` then lets 1.9e-3
