@@ -7,7 +7,7 @@
 //!   aligned with the box by hand.
 //! * In a closed room with objects on the floor, against a wall and a one-sided panel hung
 //!   below the ceiling, the hemicube and ray casting let at most 1e-4 of the power escape
-//!   (the hierarchical solver 1e-3), and what is absorbed by backs of faces is no more
+//!   (the hierarchical solver 5e-4), and what is absorbed by backs of faces is no more
 //!   than the panel's back really receives (its exact contour-integral factor to the
 //!   ceiling above it) plus 1e-4.
 //! * Row sums stay at most 1 + 1e-6 for the hemicube and 1.01 for the sampled methods on
@@ -257,12 +257,12 @@ fn a_closed_furnished_room_lets_no_power_escape_for_any_method() {
             c.escaped_fraction, c.back_face_fraction, c.closure_error, c.probe_noise, c.row_sum_max
         );
         assert!(c.closed, "{name}: the room is closed");
-        // The hierarchical solver's links still leave 4.7e-4 of the power undelivered
-        // here (measured; 1.9e-3 before children shared what they inherit by the room
-        // their own links leave, 1.3e-3 when it split links for row sums above 1.001,
-        // 3.1e-3 with its former 8-ray visibility): its bound is the one it meets, not
-        // the target.
-        let escape_limit = if name == "hierarchical" { 1e-3 } else { 1e-4 };
+        // The hierarchical solver's links deliver 1.1e-4 more than the probe rays find
+        // here (measured; 1.9e-3 undelivered before an element's children shared what
+        // they inherit by the room their own links leave, 1.3e-3 when it split links
+        // for row sums above 1.001, 3.1e-3 with its former 8-ray visibility): its
+        // bound is the one it meets, not the target.
+        let escape_limit = if name == "hierarchical" { 5e-4 } else { 1e-4 };
         for ch in 0..3 {
             assert!(
                 c.escaped_fraction[ch] <= escape_limit,

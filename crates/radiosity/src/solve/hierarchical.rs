@@ -1179,23 +1179,27 @@ impl<'a> Hierarchical<'a> {
     /// beside an object, whose underside it sees) then gets more than it can see, and the
     /// other parts less. With unit radiosity, child c of an element that passes down `I`
     /// can take `r_c = 1 − D_c` (D_c: the largest credit of c's own links along any path
-    /// to one of its leaves); where `I > r_c`, c gets `r_c` and the excess goes to its
-    /// siblings with room to spare, in proportion to it (back to the capped ones, in
-    /// proportion to their excess, where the room is not enough). What a child sends
-    /// along its ancestors' links is weighted the same way in the pull, so S stays one
-    /// number both ways and the energy a link carries is unchanged.
+    /// to one of its leaves). Where some `r_c < I` and the others have room to spare,
+    /// those children get `r_c` and the excess goes to the others in proportion to their
+    /// spare room; where the room is not enough, every child is filled to one level
+    /// `T > 1` of `D_c + I α_c` (`Σ A_c max(0, T − D_c) = A I`), the smallest largest row
+    /// sum that keeps the total. What a child sends along its ancestors' links is
+    /// weighted the same way in the pull, so S stays one number both ways and the energy
+    /// a link carries is unchanged.
     ///
     /// Measured against equal shares (release, 2 threads, each pair run side by side but
-    /// the last): the closed furnished room of `tests/contacts.rs` lets 4.7e-4 of its
-    /// power escape instead of 1.9e-3; `builtin:cornell --solver hierarchical` 278 k
-    /// links instead of 353 k (fewer are split for row sums), largest row sum 1.0062
-    /// against 1.0089, 2.7 against 3.0 s; `validation/scenes/interior`'s default render
-    /// largest row sum 1.284 against 1.323, closure error 5.6e-4 against 1.0e-3, the
-    /// same time; `builtin:interior:1 --hr-threshold 0.01` leaves above 1.01 from 6 728
-    /// (92.8 m²) to 3 878 (37.3 m²); `validation/scenes/two_rooms --solver hierarchical`
-    /// 4.0 M links, 33.9 s, image 4.25 % (with equal shares, the day before: 12.1 M
-    /// links, 71 s, 4.42 %). What it cannot move: a group of siblings none of which has
-    /// room (a floor element wholly under an object's underside).
+    /// the last): the closed furnished room of `tests/contacts.rs` lets −1.1e-4 of its
+    /// power escape instead of 1.9e-3; `builtin:cornell --solver hierarchical` largest
+    /// row sum 1.0098 against 1.0089, 272 k links against 353 k (fewer are split for row
+    /// sums), 2.7 against 3.0 s; `validation/scenes/interior`'s default render largest row sum 1.284
+    /// against 1.323, closure error −1.0e-3 against 1.0e-3 (its probe noise 1.4e-3), the
+    /// same time; `builtin:interior:1 --hr-threshold 0.01` largest 1.353 against 1.499,
+    /// closure error 3.3e-3 against 1.64e-2; `validation/scenes/two_rooms --solver
+    /// hierarchical` 3.9 M links, 36.6 s, closure error 4.1e-3, image 4.08 % (with equal
+    /// shares, the day before: 12.1 M links, 71 s, 5.2e-3, 4.42 %). Sharing by the room
+    /// only where there is enough of it, and equally elsewhere: 4.7e-4, 1.444, 1.47e-2,
+    /// 4.25 % on the same; by the children's mean room instead of the largest credit
+    /// along a path: −7.3e-4 in the furnished room and 1.67e-2 on interior:1.
     fn bound_inherited(&mut self) {
         let n = self.nodes.len();
         let (h, g) = self.unit_gather();
@@ -1242,19 +1246,48 @@ impl<'a> Hierarchical<'a> {
                 }
             }
             if big_i > 0.0 && excess > INHERIT_SLACK * big_i * nd.area {
-                for (&c, &r) in kids.iter().zip(&room) {
-                    let alpha = if r < big_i {
-                        if spare >= excess {
+                if spare >= excess {
+                    for (&c, &r) in kids.iter().zip(&room) {
+                        self.inherit[c] = if r < big_i {
                             r / big_i
                         } else {
-                            (r + (big_i - r) * (excess - spare) / excess) / big_i
+                            1.0 + (excess / spare) * (r - big_i) / big_i
+                        };
+                    }
+                } else {
+                    // Not room enough: every child with any gets filled to one level T
+                    // (above 1), `Σ A_c max(0, T − D_c) = A I`, the smallest largest row
+                    // sum that keeps the total.
+                    let mut active: Vec<bool> = vec![true; kids.len()];
+                    let mut level = 0.0;
+                    for _ in 0..=kids.len() {
+                        let (mut a_sum, mut ad_sum) = (0.0, 0.0);
+                        for (k, &c) in kids.iter().enumerate() {
+                            if active[k] {
+                                let a = self.nodes[c].area;
+                                a_sum += a;
+                                ad_sum += a * (1.0 - room[k]);
+                            }
                         }
-                    } else if spare >= excess {
-                        1.0 + (excess / spare) * (r - big_i) / big_i
-                    } else {
-                        r / big_i
-                    };
-                    self.inherit[c] = alpha;
+                        level = (nd.area * big_i + ad_sum) / a_sum;
+                        let mut dropped = false;
+                        for k in 0..kids.len() {
+                            if active[k] && 1.0 - room[k] >= level {
+                                active[k] = false;
+                                dropped = true;
+                            }
+                        }
+                        if !dropped {
+                            break;
+                        }
+                    }
+                    for (k, &c) in kids.iter().enumerate() {
+                        self.inherit[c] = if active[k] {
+                            (level - (1.0 - room[k])) / big_i
+                        } else {
+                            0.0
+                        };
+                    }
                 }
             }
             for &c in &kids {
