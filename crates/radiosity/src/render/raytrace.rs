@@ -151,6 +151,8 @@ const BACK: u32 = u32::MAX - 1;
 pub const GATHER_HEMICUBE_FACES: usize = 1000;
 /// Rays per vertex of the ray gather (a square).
 pub const GATHER_RAYS: usize = 256;
+/// Rays per axis of the ray gather's stratified grid.
+const GATHER_SIDE: usize = GATHER_RAYS.isqrt();
 /// Relative spread of the unoccluded direct irradiance over a pixel's hit points beyond
 /// which its direct term is averaged over the points rather than taken at their mean.
 const AREA_SPREAD: f64 = 0.02;
@@ -352,7 +354,7 @@ impl<'a> Tracer<'a> {
     /// see backs.
     fn vertex_gather_rays(&self, v: usize, reflected: &[Rgb]) -> (Rgb, bool) {
         let x = self.mesh.vertices[v];
-        let side = (GATHER_RAYS as f64).sqrt() as usize;
+        let side = GATHER_SIDE;
         let mut last = (Rgb::ZERO, false);
         for &e in self.mesh.vertex_element_ids(v) {
             let e = e as usize;
@@ -644,7 +646,7 @@ impl<'a> Tracer<'a> {
                 && matches!(self.vertex_indirect, VertexIndirect::Lazy { .. })
                 && hi - lo > INDIRECT_SPREAD * (sum.sum() / wsum)
             {
-                return self.indirect(f, x, GATHER_RAYS.isqrt(), seed);
+                return self.indirect(f, x, GATHER_SIDE, seed);
             }
             return if wsum > 1e-6 { sum / wsum } else { all };
         }
