@@ -1193,13 +1193,14 @@ impl<'a> Hierarchical<'a> {
     /// row sum 1.0098 against 1.0089, 272 k links against 353 k (fewer are split for row
     /// sums), 2.7 against 3.0 s; `validation/scenes/interior`'s default render largest
     /// row sum 1.284 against 1.323, closure error −1.0e-3 against 1.0e-3 (its probe noise
-    /// 1.4e-3), the same time; `builtin:interior:1 --hr-threshold 0.01` largest 1.353 against 1.499,
-    /// closure error 3.3e-3 against 1.64e-2; `validation/scenes/two_rooms --solver
-    /// hierarchical` 3.9 M links, 36.6 s, closure error 4.1e-3, image 4.08 % (with equal
-    /// shares, the day before: 12.1 M links, 71 s, 5.2e-3, 4.42 %). Sharing by the room
-    /// only where there is enough of it, and equally elsewhere: 4.7e-4, 1.444, 1.47e-2,
-    /// 4.25 % on the same; by the children's mean room instead of the largest credit
-    /// along a path: −7.3e-4 in the furnished room and 1.67e-2 on interior:1.
+    /// 1.4e-3), the same time; `builtin:interior:1 --hr-threshold 0.01` largest 1.353
+    /// against 1.499, closure error 3.3e-3 against 1.64e-2;
+    /// `validation/scenes/two_rooms --solver hierarchical` 3.9 M links, 36.6 s, closure
+    /// error 4.1e-3, image 4.08 % (with equal shares, the day before: 12.1 M links, 71 s,
+    /// 5.2e-3, 4.42 %). Sharing by the room only where there is enough of it, and
+    /// equally elsewhere: 4.7e-4, 1.444, 1.47e-2, 4.25 % on the same; by the children's
+    /// mean room instead of the largest credit along a path: −7.3e-4 in the furnished
+    /// room and 1.67e-2 on interior:1.
     fn bound_inherited(&mut self) {
         let n = self.nodes.len();
         let (h, g) = self.unit_gather();
